@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+project(edgep4 VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(EDGEP4_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(EDGEP4_TESTS "Build the test suite" ON)
+option(EDGEP4_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(EDGEP4_SANITIZE)
+  # Sanitizer runs exist to catch UB in the per-packet code, so make every finding fatal.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
+
+add_subdirectory(lib)
+add_subdirectory(cli)
+if(EDGEP4_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(EDGEP4_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,7 @@
+# Benchmarks are built but never run by the test suite: speed is measured, not asserted.
+file(GLOB EDGEP4_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${EDGEP4_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE edgep4lib)
+endforeach()

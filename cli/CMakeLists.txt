@@ -1,0 +1,4 @@
+file(GLOB EDGEP4_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(edgep4 ${EDGEP4_CLI_SOURCES})
+target_link_libraries(edgep4 PRIVATE edgep4lib CLI11::CLI11)
+install(TARGETS edgep4 RUNTIME DESTINATION bin)

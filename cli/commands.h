@@ -1,0 +1,18 @@
+#pragma once
+// Each subcommand lives in its own file and registers itself on the root app. When the
+// user selects it, its callback stores the work to do in `run`; main runs it under
+// run_guarded so every subcommand reports errors and exit codes the same way.
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace edgep4::cli {
+
+using Runner = std::function<int()>;
+
+void add_gen_table(CLI::App& app, Runner& run);
+
+// Exit codes: 0 ok, 1 runtime failure (a tool or a write failed), 2 bad input or usage.
+int run_guarded(const Runner& run);
+
+}  // namespace edgep4::cli

@@ -1,0 +1,23 @@
+// edgep4: one binary, one subcommand per job. All the work is in lib/; this file only
+// wires the subcommands together.
+#include <iostream>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"EdgeP4: edge-intelligence toolchain for P4 switches in teleoperation", "edgep4"};
+  app.set_version_flag("--version", EDGEP4_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough(false);
+
+  edgep4::cli::Runner run;
+  edgep4::cli::add_gen_table(app, run);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  return edgep4::cli::run_guarded(run);
+}

@@ -1,0 +1,30 @@
+#pragma once
+// Names that appear in generated P4, in control-plane configs (RTE user_config.json,
+// BMv2 runtime.json, simple_switch_CLI commands) and in read-back during deploy. They are
+// spelled here once; templates receive them as variables.
+#include <string_view>
+
+namespace edgep4::p4names {
+
+// v1model control instances; RTE prefixes tables and actions with "<control>::".
+inline constexpr std::string_view kIngressControl = "ingress";
+inline constexpr std::string_view kEgressControl = "egress";
+
+// Header and metadata instances as they appear in P4 (`hdr.<x>`, `meta.<x>`).
+inline constexpr std::string_view kCoordinateHeader = "coordinate_metadata";
+inline constexpr std::string_view kTelemetryHeader = "telemetry";
+inline constexpr std::string_view kMetadataStruct = "meta";
+
+// Pose-correction table (key: the FSR scan result).
+inline constexpr std::string_view kPoseTable = "pose_correction_table";
+inline constexpr std::string_view kPoseKeySe = "se";                  // first active cell
+inline constexpr std::string_view kPoseKeyEs = "es";                  // last active cell
+inline constexpr std::string_view kPoseKeyAllActive = "all_active";   // 1 when every cell is active
+inline constexpr std::string_view kActionPoseCorrect = "pose_correct";
+inline constexpr std::string_view kActionPoseGripOk = "pose_grip_ok";
+inline constexpr std::string_view kActionPoseNoTool = "pose_no_tool";
+inline constexpr std::string_view kActionPoseNone = "pose_none";      // default: forward only
+// Parameters of pose_correct, in declaration order.
+inline constexpr std::string_view kPoseParams[] = {"dx", "dy", "dz", "qx", "qy", "qz", "qw"};
+
+}  // namespace edgep4::p4names

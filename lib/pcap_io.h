@@ -1,0 +1,66 @@
+#pragma once
+// Capture files in and out. Readers open with nanosecond precision (libpcap scales
+// microsecond files up), so every tool sees one time base.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+
+namespace edgep4 {
+
+struct CapturedFrame {
+  std::uint64_t timestamp_ns = 0;
+  std::uint32_t original_length = 0;  // length on the wire; bytes may be shorter (snaplen)
+  std::span<const std::uint8_t> bytes;  // valid until the next call to next()
+};
+
+// The input seam: tools read frames through this, tests can feed frames from memory.
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  // Returns false at the end of input. Throws InputError on a damaged file.
+  virtual bool next(CapturedFrame& frame) = 0;
+  virtual const std::string& name() const = 0;
+};
+
+inline constexpr int kLinkTypeEthernet = 1;  // DLT_EN10MB
+
+class PcapReader : public FrameSource {
+ public:
+  // Throws InputError for a missing file, a non-capture, or a link type other than Ethernet
+  // (for pcapng with several interfaces: any interface that is not Ethernet).
+  explicit PcapReader(const std::filesystem::path& file);
+  ~PcapReader() override;
+  bool next(CapturedFrame& frame) override;
+  const std::string& name() const override { return name_; }
+  std::uint64_t frames_read() const { return frames_; }
+  std::uint64_t bytes_read() const { return bytes_; }
+  std::uint64_t file_size() const { return file_size_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::string name_;
+  std::uint64_t frames_ = 0;
+  std::uint64_t bytes_ = 0;
+  std::uint64_t file_size_ = 0;
+};
+
+// Writes an Ethernet pcap with nanosecond timestamps to a temporary file; the capture
+// appears at its path only on commit().
+class PcapWriter {
+ public:
+  explicit PcapWriter(const std::filesystem::path& file);
+  ~PcapWriter();
+  void write(std::uint64_t timestamp_ns, std::span<const std::uint8_t> frame);
+  void commit();
+  std::uint64_t frames_written() const { return frames_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::uint64_t frames_ = 0;
+};
+
+}  // namespace edgep4
