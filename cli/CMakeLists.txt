@@ -2,3 +2,5 @@ file(GLOB EDGEP4_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 add_executable(edgep4 ${EDGEP4_CLI_SOURCES})
 target_link_libraries(edgep4 PRIVATE edgep4lib CLI11::CLI11)
 install(TARGETS edgep4 RUNTIME DESTINATION bin)
+# The README and scripts call build/edgep4, so the binary lives at the top of the build tree.
+set_target_properties(edgep4 PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -10,6 +10,8 @@
 
 namespace edgep4 {
 
+class JsonField;
+
 // A unit quaternion in ROS order (x, y, z, w).
 struct Quaternion {
   double x = 0, y = 0, z = 0, w = 1;
@@ -40,6 +42,8 @@ struct Geometry {
 
 // Validates everything (types, ranges, unit quaternion, axes); InputError names file and field.
 Geometry load_geometry(const std::filesystem::path& file);
+// `field` may be nested (a table echoes its geometry under "geometry"): errors use its path.
+Geometry parse_geometry(const JsonField& field);
 Geometry parse_geometry(const nlohmann::json& json, const std::string& source);
 nlohmann::json geometry_to_json(const Geometry& g);
 

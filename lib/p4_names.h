@@ -2,6 +2,7 @@
 // Names that appear in generated P4, in control-plane configs (RTE user_config.json,
 // BMv2 runtime.json, simple_switch_CLI commands) and in read-back during deploy. They are
 // spelled here once; templates receive them as variables.
+#include <string>
 #include <string_view>
 
 namespace edgep4::p4names {
@@ -24,7 +25,27 @@ inline constexpr std::string_view kActionPoseCorrect = "pose_correct";
 inline constexpr std::string_view kActionPoseGripOk = "pose_grip_ok";
 inline constexpr std::string_view kActionPoseNoTool = "pose_no_tool";
 inline constexpr std::string_view kActionPoseNone = "pose_none";      // default: forward only
+// Keys of pose_correction_table, in declaration order (the order simple_switch_CLI expects).
+inline constexpr std::string_view kPoseKeys[] = {kPoseKeySe, kPoseKeyEs, kPoseKeyAllActive};
 // Parameters of pose_correct, in declaration order.
 inline constexpr std::string_view kPoseParams[] = {"dx", "dy", "dz", "qx", "qy", "qz", "qw"};
+
+// Qualified names as each control plane spells them.
+// RTE (user_config.json, rtecli): "ingress::pose_correction_table".
+inline std::string rte_qualified(std::string_view control, std::string_view name) {
+  return std::string(control) + "::" + std::string(name);
+}
+// BMv2 (runtime JSON, simple_switch_CLI): "ingress.pose_correction_table".
+inline std::string bmv2_qualified(std::string_view control, std::string_view name) {
+  return std::string(control) + "." + std::string(name);
+}
+// A user-metadata field as a match key. BMv2 uses the P4 expression ("meta.se").
+inline std::string bmv2_metadata_field(std::string_view field) {
+  return std::string(kMetadataStruct) + "." + std::string(field);
+}
+// The Netronome reference says user metadata appears as "scalars.metadata@field" in RTE
+// configs; this is unconfirmed on hardware (check pif_debug.json of a build), so the
+// spelling lives only here.
+inline std::string rte_metadata_field(std::string_view field) { return "scalars.metadata@" + std::string(field); }
 
 }  // namespace edgep4::p4names

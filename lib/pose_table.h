@@ -47,6 +47,9 @@ struct PoseTable {
   const PoseEntry* lookup(std::uint16_t se, std::uint16_t es, bool all_active) const;
 };
 
+// C(cells, 2) pairs se < es plus the one all_active ("no_tool") entry.
+std::size_t pose_table_entry_count(unsigned cells);
+
 // Reads a canonical table JSON (as gen-table writes it); InputError names file and field.
 PoseTable load_pose_table(const std::filesystem::path& file);
 nlohmann::json pose_table_to_json(const PoseTable& table);

@@ -78,7 +78,10 @@ inline CommandResult run_shell(const std::string& command_line) {
 // Runs the edgep4 binary under test with the given arguments.
 inline CommandResult run_edgep4(const std::vector<std::string>& args) {
   std::string line = shell_quote(EDGEP4_BINARY);
-  for (const auto& a : args) line += " " + shell_quote(a);
+  for (const auto& a : args) {
+    line += ' ';  // separate appends: `" " + shell_quote(a)` trips a GCC 12 -Wrestrict false positive
+    line += shell_quote(a);
+  }
   return run_shell(line);
 }
 

@@ -1,0 +1,130 @@
+#include "pose_table_formats.h"
+
+#include <fmt/format.h>
+
+#include "p4_names.h"
+
+namespace edgep4 {
+
+namespace nm = p4names;
+
+namespace {
+
+std::string table_rte() { return nm::rte_qualified(nm::kIngressControl, nm::kPoseTable); }
+std::string table_bmv2() { return nm::bmv2_qualified(nm::kIngressControl, nm::kPoseTable); }
+
+}  // namespace
+
+std::vector<std::string> pose_table_format_names() { return {"json", "rte", "bmv2", "cli"}; }
+
+std::optional<PoseTableFormat> parse_pose_table_format(std::string_view name) {
+  if (name == "json") return PoseTableFormat::json;
+  if (name == "rte") return PoseTableFormat::rte;
+  if (name == "bmv2") return PoseTableFormat::bmv2;
+  if (name == "cli") return PoseTableFormat::cli;
+  return std::nullopt;
+}
+
+std::string_view pose_entry_p4_action(const PoseEntry& e) {
+  switch (e.action) {
+    case PoseAction::correct: return nm::kActionPoseCorrect;
+    case PoseAction::grip_ok: return nm::kActionPoseGripOk;
+    case PoseAction::no_tool: return nm::kActionPoseNoTool;
+  }
+  return nm::kActionPoseCorrect;
+}
+
+std::vector<std::pair<std::string_view, std::uint16_t>> pose_entry_action_params(const PoseEntry& e) {
+  if (e.action != PoseAction::correct) return {};
+  const std::int16_t values[] = {e.fixed.dx, e.fixed.dy, e.fixed.dz, e.fixed.qx, e.fixed.qy, e.fixed.qz, e.fixed.qw};
+  static_assert(std::size(values) == std::size(nm::kPoseParams));
+  std::vector<std::pair<std::string_view, std::uint16_t>> out;
+  for (std::size_t i = 0; i < std::size(values); ++i)
+    out.emplace_back(nm::kPoseParams[i], static_cast<std::uint16_t>(values[i]));  // two's complement
+  return out;
+}
+
+std::vector<std::pair<std::string_view, unsigned>> pose_entry_key_values(const PoseEntry& e) {
+  const unsigned values[] = {e.se, e.es, e.all_active ? 1u : 0u};
+  static_assert(std::size(values) == std::size(nm::kPoseKeys));
+  std::vector<std::pair<std::string_view, unsigned>> out;
+  for (std::size_t i = 0; i < std::size(values); ++i) out.emplace_back(nm::kPoseKeys[i], values[i]);
+  return out;
+}
+
+std::string pose_entry_rule_name(const PoseEntry& e) {
+  if (e.all_active) return "all_active";
+  return fmt::format("se{}_es{}", e.se, e.es);
+}
+
+nlohmann::json pose_entry_rte_rule(const PoseEntry& e) {
+  nlohmann::json match = nlohmann::json::object();
+  for (const auto& [key, value] : pose_entry_key_values(e))
+    match[nm::rte_metadata_field(key)] = {{"value", std::to_string(value)}};
+  nlohmann::json action = {{"type", nm::rte_qualified(nm::kIngressControl, pose_entry_p4_action(e))}};
+  const auto params = pose_entry_action_params(e);
+  if (!params.empty()) {
+    nlohmann::json data = nlohmann::json::object();
+    for (const auto& [name, value] : params) data[std::string(name)] = {{"value", std::to_string(value)}};
+    action["data"] = std::move(data);
+  }
+  return {{"name", pose_entry_rule_name(e)}, {"match", std::move(match)}, {"action", std::move(action)}};
+}
+
+nlohmann::json pose_table_rte_tables(const PoseTable& table) {
+  nlohmann::json rules = nlohmann::json::array();
+  for (const auto& e : table.entries) rules.push_back(pose_entry_rte_rule(e));
+  nlohmann::json default_rule = {
+      {"name", "default"}, {"action", {{"type", nm::rte_qualified(nm::kIngressControl, nm::kActionPoseNone)}}}};
+  return {{table_rte(), {{"rules", std::move(rules)}, {"default_rule", std::move(default_rule)}}}};
+}
+
+nlohmann::json pose_entry_bmv2_entry(const PoseEntry& e) {
+  nlohmann::json match = nlohmann::json::object();
+  for (const auto& [key, value] : pose_entry_key_values(e)) match[nm::bmv2_metadata_field(key)] = value;
+  nlohmann::json params = nlohmann::json::object();
+  for (const auto& [name, value] : pose_entry_action_params(e)) params[std::string(name)] = value;
+  return {{"table", table_bmv2()},
+          {"match", std::move(match)},
+          {"action_name", nm::bmv2_qualified(nm::kIngressControl, pose_entry_p4_action(e))},
+          {"action_params", std::move(params)}};
+}
+
+nlohmann::json pose_table_bmv2_entries(const PoseTable& table) {
+  nlohmann::json entries = nlohmann::json::array();
+  entries.push_back({{"table", table_bmv2()},
+                     {"default_action", true},
+                     {"action_name", nm::bmv2_qualified(nm::kIngressControl, nm::kActionPoseNone)},
+                     {"action_params", nlohmann::json::object()}});
+  for (const auto& e : table.entries) entries.push_back(pose_entry_bmv2_entry(e));
+  return entries;
+}
+
+std::string pose_entry_cli_command(const PoseEntry& e) {
+  std::string line = fmt::format("table_add {} {}", table_bmv2(),
+                                 nm::bmv2_qualified(nm::kIngressControl, pose_entry_p4_action(e)));
+  for (const auto& [key, value] : pose_entry_key_values(e)) line += fmt::format(" {}", value);
+  line += " =>";
+  for (const auto& [name, value] : pose_entry_action_params(e)) line += fmt::format(" {}", value);
+  return line;
+}
+
+std::string pose_table_cli_commands(const PoseTable& table) {
+  std::string out = fmt::format("table_set_default {} {}\n", table_bmv2(),
+                                nm::bmv2_qualified(nm::kIngressControl, nm::kActionPoseNone));
+  for (const auto& e : table.entries) out += pose_entry_cli_command(e) + "\n";
+  return out;
+}
+
+std::string render_pose_table(const PoseTable& table, PoseTableFormat format) {
+  switch (format) {
+    case PoseTableFormat::json: return pose_table_to_json(table).dump(2) + "\n";
+    case PoseTableFormat::rte: return nlohmann::json{{"tables", pose_table_rte_tables(table)}}.dump(2) + "\n";
+    case PoseTableFormat::bmv2:
+      return nlohmann::json{{"target", "bmv2"}, {"table_entries", pose_table_bmv2_entries(table)}}.dump(2) + "\n";
+    case PoseTableFormat::cli: return pose_table_cli_commands(table);
+  }
+  return {};
+}
+
+}  // namespace edgep4
