@@ -168,3 +168,123 @@ TEST(GenTableCli, ExampleWritesTableAndSummary) {
   EXPECT_EQ(t.geometry.gap_x_mm, 10.0);
   EXPECT_EQ(t.geometry.gap_y_mm, 8.0);
 }
+
+TEST(GenTable, ReferenceOrientationRotatesTranslationAndComposesQuaternion) {
+  // Gripper pointing down: 180 deg about the base x axis, (x, y, z, w) = (1, 0, 0, 0).
+  auto g = paper_array(10, 8);
+  g.reference_orientation = {1.0, 0.0, 0.0, 0.0};
+  const auto t = generate_pose_table(g);
+  // Pair 0/1 (same row): q_corr = -90 deg about tool z = (0, 0, -s, s) with s = sqrt(1/2);
+  // q_ref * q_corr = (s, s, 0, 0) by the Hamilton product; w = 0, so x > 0 fixes the sign.
+  const auto& e = entry(t, 0, 1);
+  EXPECT_NEAR(e.quaternion.x, std::sqrt(0.5), 1e-9);
+  EXPECT_NEAR(e.quaternion.y, std::sqrt(0.5), 1e-9);
+  EXPECT_EQ(e.quaternion.z, 0.0);
+  EXPECT_EQ(e.quaternion.w, 0.0);
+  EXPECT_EQ(e.fixed.qx, 7071);
+  EXPECT_EQ(e.fixed.qy, 7071);
+  // The array-frame move (-10, 24, 0) of pair 9/13 becomes (-10, -24, 0) in the base frame.
+  const auto& f = entry(t, 9, 13);
+  EXPECT_DOUBLE_EQ(f.dist_y_mm, 24.0);  // dist_* stay in the array frame
+  EXPECT_EQ(f.fixed.dx, -1000);
+  EXPECT_EQ(f.fixed.dy, -2400);
+  EXPECT_EQ(f.fixed.dz, 0);
+  // grip_ok keeps the reference orientation.
+  EXPECT_EQ(entry(t, 1, 4).fixed.qx, 10000);
+  EXPECT_EQ(entry(t, 1, 4).fixed.qw, 0);
+}
+
+TEST(GenTable, ArrayAxesMapTheArrayIntoTheToolFrame) {
+  auto g = paper_array(10, 10);
+  // Columns along tool +y, rows along tool -x: normal = (+y) x (-x) = +z.
+  g.axes = {"+y", "-x"};
+  auto t = generate_pose_table(g);
+  const auto& e = entry(t, 9, 13);  // array move (-10, 30, 0) -> tool -10*y + 30*(-x)
+  EXPECT_EQ(e.fixed.dx, -3000);
+  EXPECT_EQ(e.fixed.dy, -1000);
+  EXPECT_EQ(e.fixed.qz, -3827);  // still -45 deg about +z
+  // Rows along tool -y: normal = (+x) x (-y) = -z, so the same rotation is +45 deg about +z.
+  g.axes = {"+x", "-y"};
+  t = generate_pose_table(g);
+  const auto& m = entry(t, 9, 13);
+  EXPECT_EQ(m.fixed.dx, -1000);
+  EXPECT_EQ(m.fixed.dy, -3000);
+  EXPECT_EQ(m.fixed.qz, 3827);
+  EXPECT_EQ(m.fixed.qw, 9239);
+  // Array in the tool's x-z plane: normal = (+x) x (+z) = -y.
+  g.axes = {"+x", "+z"};
+  t = generate_pose_table(g);
+  const auto& p = entry(t, 9, 13);
+  EXPECT_EQ(p.fixed.dz, 3000);
+  EXPECT_EQ(p.fixed.qy, 3827);  // -45 deg about -y
+  EXPECT_EQ(p.fixed.qz, 0);
+}
+
+TEST(GenTable, NegativeAnglesWhenTheContactLeansTowardsLowerColumns) {
+  const auto t = generate_pose_table(paper_array(10, 8));
+  const auto& e = entry(t, 2, 3);  // row 0 col 2 -> row 1 col 0: dcol = -2, drow = 1
+  EXPECT_NEAR(e.angle_deg, -std::atan2(20.0, 8.0) * 180.0 / std::numbers::pi, 1e-9);
+  EXPECT_DOUBLE_EQ(e.dist_x_mm, 10.0);
+  EXPECT_GT(e.fixed.qz, 0);
+}
+
+TEST(GenTable, SixteenBySixteenArrayCompletes) {
+  Geometry g;
+  g.source = "test";
+  g.rows = 16;
+  g.columns = 16;
+  g.gap_x_mm = 2;
+  g.gap_y_mm = 2;
+  g.base_cell = 8;
+  const auto t = generate_pose_table(g);
+  EXPECT_EQ(t.entries.size(), 32641u);  // C(256,2) = 32640 pairs + no_tool
+  EXPECT_EQ(t.entries.back().action, PoseAction::no_tool);
+  EXPECT_EQ(t.entries.back().es, 255);
+  const auto& corner = entry(t, 0, 255);
+  EXPECT_DOUBLE_EQ(corner.angle_deg, 45.0);
+  EXPECT_DOUBLE_EQ(corner.dist_x_mm, -16.0);
+  ASSERT_NE(t.lookup(254, 255, false), nullptr);
+}
+
+TEST(GenTable, SingleCellArrayHasOnlyTheSpecialEntry) {
+  Geometry g;
+  g.rows = 1;
+  g.columns = 1;
+  g.base_cell = 0;
+  const auto t = generate_pose_table(g);
+  ASSERT_EQ(t.entries.size(), 1u);
+  EXPECT_EQ(t.entries[0].action, PoseAction::no_tool);
+  EXPECT_EQ(t.entries[0].es, 0);
+}
+
+TEST(GenTableCli, TwoRunsAreByteIdenticalAndStdoutMatchesFile) {
+  ScratchDir dir;
+  const auto geometry = source_path("examples/fsr-5x3.json").string();
+  for (const char* format : {"json", "rte", "bmv2", "cli"}) {
+    const auto a = run_edgep4({"gen-table", "--geometry", geometry, "--format", format, "-o", (dir / "a").string()});
+    const auto b = run_edgep4({"gen-table", "--geometry", geometry, "--format", format, "-o", (dir / "b").string()});
+    const auto c = run_edgep4({"gen-table", "--geometry", geometry, "--format", format, "-o", "-"});
+    const auto d = run_edgep4({"gen-table", "--geometry", geometry, "--format", format});  // -o defaults to -
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    ASSERT_EQ(c.exit_code, 0) << c.err;
+    EXPECT_FALSE(slurp(dir / "a").empty());
+    EXPECT_EQ(slurp(dir / "a"), slurp(dir / "b")) << format;
+    EXPECT_EQ(c.out, slurp(dir / "a")) << format;
+    EXPECT_EQ(d.out, c.out) << format;
+    EXPECT_EQ(a.err.substr(0, a.err.rfind("wrote")), c.err.substr(0, c.err.rfind("wrote")));
+  }
+}
+
+TEST(GenTableCli, SummaryWarnsWhenCloseToInt16Limits) {
+  ScratchDir dir;
+  // dist_y up to 4 * 70 = 280 mm = 28000 units: fits, but over 80 % of 32767.
+  write_text(dir / "g.json", R"({"rows": 5, "columns": 3, "gap_x_mm": 10, "gap_y_mm": 70})");
+  const auto r = run_edgep4({"gen-table", "--geometry", (dir / "g.json").string(), "-o", (dir / "t.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: dy reaches 28000"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("correct: dist_x -10 .. 10 mm, dist_y 0 .. 280 mm"), std::string::npos) << r.err;
+  // The example itself has plenty of headroom.
+  const auto ok = run_edgep4({"gen-table", "--geometry", source_path("examples/fsr-5x3.json").string(), "-o",
+                              (dir / "u.json").string()});
+  EXPECT_EQ(ok.err.find("warning"), std::string::npos) << ok.err;
+}
