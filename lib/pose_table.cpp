@@ -15,12 +15,33 @@ namespace {
 
 auto entry_key(const PoseEntry& e) { return std::make_tuple(e.all_active, e.se, e.es); }
 
-nlohmann::json quaternion_to_json(const Quaternion& q) {
-  return {{"x", q.x}, {"y", q.y}, {"z", q.z}, {"w", q.w}};
-}
-
-nlohmann::json fixed_to_json(const PoseFixed& f) {
-  return {{"dx", f.dx}, {"dy", f.dy}, {"dz", f.dz}, {"qx", f.qx}, {"qy", f.qy}, {"qz", f.qz}, {"qw", f.qw}};
+// Built by assignment (not nested initializer lists, which copy every node): the 16x16
+// table has 32 641 entries. Json is ordered_json for the file text, so each line reads
+// se, es, ... in a natural order.
+template <class Json>
+Json entry_to_json(const PoseEntry& e) {
+  Json j;
+  j["se"] = e.se;
+  j["es"] = e.es;
+  j["all_active"] = e.all_active;
+  j["action"] = pose_action_name(e.action);
+  j["dist_x_mm"] = e.dist_x_mm;
+  j["dist_y_mm"] = e.dist_y_mm;
+  j["angle_deg"] = e.angle_deg;
+  auto& q = j["quaternion"];
+  q["x"] = e.quaternion.x;
+  q["y"] = e.quaternion.y;
+  q["z"] = e.quaternion.z;
+  q["w"] = e.quaternion.w;
+  auto& f = j["fixed"];
+  f["dx"] = e.fixed.dx;
+  f["dy"] = e.fixed.dy;
+  f["dz"] = e.fixed.dz;
+  f["qx"] = e.fixed.qx;
+  f["qy"] = e.fixed.qy;
+  f["qz"] = e.fixed.qz;
+  f["qw"] = e.fixed.qw;
+  return j;
 }
 
 Quaternion parse_entry_quaternion(const JsonField& f) {
@@ -121,22 +142,29 @@ const PoseEntry* PoseTable::lookup(std::uint16_t se, std::uint16_t es, bool all_
 }
 
 nlohmann::json pose_table_to_json(const PoseTable& table) {
-  nlohmann::json entries = nlohmann::json::array();
-  for (const auto& e : table.entries) {
-    entries.push_back({{"se", e.se},
-                       {"es", e.es},
-                       {"all_active", e.all_active},
-                       {"action", pose_action_name(e.action)},
-                       {"dist_x_mm", e.dist_x_mm},
-                       {"dist_y_mm", e.dist_y_mm},
-                       {"angle_deg", e.angle_deg},
-                       {"quaternion", quaternion_to_json(e.quaternion)},
-                       {"fixed", fixed_to_json(e.fixed)}});
-  }
-  return {{"geometry", geometry_to_json(table.geometry)},
-          {"scales", scales_to_json(table.geometry.scales)},
-          {"fsr_cells", table.geometry.cells()},
-          {"entries", std::move(entries)}};
+  nlohmann::json j;
+  j["geometry"] = geometry_to_json(table.geometry);
+  j["scales"] = scales_to_json(table.geometry.scales);
+  j["fsr_cells"] = table.geometry.cells();
+  auto& entries = j["entries"] = nlohmann::json::array();
+  for (const auto& e : table.entries) entries.push_back(entry_to_json<nlohmann::json>(e));
+  return j;
+}
+
+std::string pose_table_to_text(const PoseTable& table) {
+  const auto indent = [](std::string text) {
+    for (std::size_t pos = 0; (pos = text.find('\n', pos)) != std::string::npos; pos += 3) text.insert(pos + 1, "  ");
+    return text;
+  };
+  std::string out = "{\n";
+  out += "  \"geometry\": " + indent(geometry_to_json(table.geometry).dump(2)) + ",\n";
+  out += "  \"scales\": " + indent(scales_to_json(table.geometry.scales).dump(2)) + ",\n";
+  out += "  \"fsr_cells\": " + std::to_string(table.geometry.cells()) + ",\n";
+  out += "  \"entries\": [";
+  for (std::size_t i = 0; i < table.entries.size(); ++i)
+    out += (i ? ",\n    " : "\n    ") + entry_to_json<nlohmann::ordered_json>(table.entries[i]).dump();
+  out += table.entries.empty() ? "]\n}\n" : "\n  ]\n}\n";
+  return out;
 }
 
 PoseTable load_pose_table(const std::filesystem::path& file) {

@@ -53,5 +53,8 @@ std::size_t pose_table_entry_count(unsigned cells);
 // Reads a canonical table JSON (as gen-table writes it); InputError names file and field.
 PoseTable load_pose_table(const std::filesystem::path& file);
 nlohmann::json pose_table_to_json(const PoseTable& table);
+// The canonical file text: geometry, scales, fsr_cells, then one entry per line (a 16x16
+// table stays readable and diffable); ends with a newline. Deterministic.
+std::string pose_table_to_text(const PoseTable& table);
 
 }  // namespace edgep4

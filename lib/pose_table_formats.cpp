@@ -118,7 +118,7 @@ std::string pose_table_cli_commands(const PoseTable& table) {
 
 std::string render_pose_table(const PoseTable& table, PoseTableFormat format) {
   switch (format) {
-    case PoseTableFormat::json: return pose_table_to_json(table).dump(2) + "\n";
+    case PoseTableFormat::json: return pose_table_to_text(table);
     case PoseTableFormat::rte: return nlohmann::json{{"tables", pose_table_rte_tables(table)}}.dump(2) + "\n";
     case PoseTableFormat::bmv2:
       return nlohmann::json{{"target", "bmv2"}, {"table_entries", pose_table_bmv2_entries(table)}}.dump(2) + "\n";

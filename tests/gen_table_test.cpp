@@ -155,6 +155,10 @@ TEST(GenTable, JsonRoundTripKeepsEveryValue) {
     EXPECT_EQ(a.fixed.qw, b.fixed.qw);
   }
   EXPECT_EQ(pose_table_to_json(back).dump(2), pose_table_to_json(t).dump(2));
+  // The file text (one entry per line) is the same document.
+  EXPECT_EQ(nlohmann::json::parse(pose_table_to_text(t)), pose_table_to_json(t));
+  write_text(dir / "text.json", pose_table_to_text(t));
+  EXPECT_EQ(pose_table_to_text(load_pose_table(dir / "text.json")), pose_table_to_text(t));
 }
 
 TEST(GenTableCli, ExampleWritesTableAndSummary) {
