@@ -8,6 +8,7 @@
 
 #include "error.h"
 #include "json_input.h"
+#include "json_rows.h"
 
 namespace edgep4 {
 
@@ -152,19 +153,15 @@ nlohmann::json pose_table_to_json(const PoseTable& table) {
 }
 
 std::string pose_table_to_text(const PoseTable& table) {
-  const auto indent = [](std::string text) {
-    for (std::size_t pos = 0; (pos = text.find('\n', pos)) != std::string::npos; pos += 3) text.insert(pos + 1, "  ");
-    return text;
-  };
-  std::string out = "{\n";
-  out += "  \"geometry\": " + indent(geometry_to_json(table.geometry).dump(2)) + ",\n";
-  out += "  \"scales\": " + indent(scales_to_json(table.geometry.scales).dump(2)) + ",\n";
-  out += "  \"fsr_cells\": " + std::to_string(table.geometry.cells()) + ",\n";
-  out += "  \"entries\": [";
-  for (std::size_t i = 0; i < table.entries.size(); ++i)
-    out += (i ? ",\n    " : "\n    ") + entry_to_json<nlohmann::ordered_json>(table.entries[i]).dump();
-  out += table.entries.empty() ? "]\n}\n" : "\n  ]\n}\n";
-  return out;
+  // Same document as pose_table_to_json, with the header first and each entry's keys in
+  // reading order (se, es, ...).
+  nlohmann::ordered_json j;
+  j["geometry"] = geometry_to_json(table.geometry);
+  j["scales"] = scales_to_json(table.geometry.scales);
+  j["fsr_cells"] = table.geometry.cells();
+  auto& entries = j["entries"] = nlohmann::ordered_json::array();
+  for (const auto& e : table.entries) entries.push_back(entry_to_json<nlohmann::ordered_json>(e));
+  return dump_json_rows(j) + "\n";
 }
 
 PoseTable load_pose_table(const std::filesystem::path& file) {

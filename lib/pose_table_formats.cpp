@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "json_rows.h"
 #include "p4_names.h"
 
 namespace edgep4 {
@@ -57,45 +58,52 @@ std::string pose_entry_rule_name(const PoseEntry& e) {
   return fmt::format("se{}_es{}", e.se, e.es);
 }
 
-nlohmann::json pose_entry_rte_rule(const PoseEntry& e) {
-  nlohmann::json match = nlohmann::json::object();
-  for (const auto& [key, value] : pose_entry_key_values(e))
-    match[nm::rte_metadata_field(key)] = {{"value", std::to_string(value)}};
-  nlohmann::json action = {{"type", nm::rte_qualified(nm::kIngressControl, pose_entry_p4_action(e))}};
+// ordered_json throughout: keys in P4 declaration order (dx .. qw, se es all_active) read
+// like the program and like the CLI commands.
+nlohmann::ordered_json pose_entry_rte_rule(const PoseEntry& e) {
+  nlohmann::ordered_json rule;
+  rule["name"] = pose_entry_rule_name(e);
+  auto& match = rule["match"] = nlohmann::ordered_json::object();
+  for (const auto& [key, value] : pose_entry_key_values(e)) match[nm::rte_metadata_field(key)]["value"] = std::to_string(value);
+  auto& action = rule["action"];
+  action["type"] = nm::rte_qualified(nm::kIngressControl, pose_entry_p4_action(e));
   const auto params = pose_entry_action_params(e);
   if (!params.empty()) {
-    nlohmann::json data = nlohmann::json::object();
-    for (const auto& [name, value] : params) data[std::string(name)] = {{"value", std::to_string(value)}};
-    action["data"] = std::move(data);
+    auto& data = action["data"];
+    for (const auto& [name, value] : params) data[std::string(name)]["value"] = std::to_string(value);
   }
-  return {{"name", pose_entry_rule_name(e)}, {"match", std::move(match)}, {"action", std::move(action)}};
+  return rule;
 }
 
-nlohmann::json pose_table_rte_tables(const PoseTable& table) {
-  nlohmann::json rules = nlohmann::json::array();
+nlohmann::ordered_json pose_table_rte_tables(const PoseTable& table) {
+  nlohmann::ordered_json tables;
+  auto& t = tables[table_rte()];
+  auto& rules = t["rules"] = nlohmann::ordered_json::array();
   for (const auto& e : table.entries) rules.push_back(pose_entry_rte_rule(e));
-  nlohmann::json default_rule = {
-      {"name", "default"}, {"action", {{"type", nm::rte_qualified(nm::kIngressControl, nm::kActionPoseNone)}}}};
-  return {{table_rte(), {{"rules", std::move(rules)}, {"default_rule", std::move(default_rule)}}}};
+  t["default_rule"]["name"] = "default";
+  t["default_rule"]["action"]["type"] = nm::rte_qualified(nm::kIngressControl, nm::kActionPoseNone);
+  return tables;
 }
 
-nlohmann::json pose_entry_bmv2_entry(const PoseEntry& e) {
-  nlohmann::json match = nlohmann::json::object();
+nlohmann::ordered_json pose_entry_bmv2_entry(const PoseEntry& e) {
+  nlohmann::ordered_json entry;
+  entry["table"] = table_bmv2();
+  auto& match = entry["match"] = nlohmann::ordered_json::object();
   for (const auto& [key, value] : pose_entry_key_values(e)) match[nm::bmv2_metadata_field(key)] = value;
-  nlohmann::json params = nlohmann::json::object();
+  entry["action_name"] = nm::bmv2_qualified(nm::kIngressControl, pose_entry_p4_action(e));
+  auto& params = entry["action_params"] = nlohmann::ordered_json::object();
   for (const auto& [name, value] : pose_entry_action_params(e)) params[std::string(name)] = value;
-  return {{"table", table_bmv2()},
-          {"match", std::move(match)},
-          {"action_name", nm::bmv2_qualified(nm::kIngressControl, pose_entry_p4_action(e))},
-          {"action_params", std::move(params)}};
+  return entry;
 }
 
-nlohmann::json pose_table_bmv2_entries(const PoseTable& table) {
-  nlohmann::json entries = nlohmann::json::array();
-  entries.push_back({{"table", table_bmv2()},
-                     {"default_action", true},
-                     {"action_name", nm::bmv2_qualified(nm::kIngressControl, nm::kActionPoseNone)},
-                     {"action_params", nlohmann::json::object()}});
+nlohmann::ordered_json pose_table_bmv2_entries(const PoseTable& table) {
+  auto entries = nlohmann::ordered_json::array();
+  nlohmann::ordered_json default_entry;
+  default_entry["table"] = table_bmv2();
+  default_entry["default_action"] = true;
+  default_entry["action_name"] = nm::bmv2_qualified(nm::kIngressControl, nm::kActionPoseNone);
+  default_entry["action_params"] = nlohmann::ordered_json::object();
+  entries.push_back(std::move(default_entry));
   for (const auto& e : table.entries) entries.push_back(pose_entry_bmv2_entry(e));
   return entries;
 }
@@ -119,9 +127,17 @@ std::string pose_table_cli_commands(const PoseTable& table) {
 std::string render_pose_table(const PoseTable& table, PoseTableFormat format) {
   switch (format) {
     case PoseTableFormat::json: return pose_table_to_text(table);
-    case PoseTableFormat::rte: return nlohmann::json{{"tables", pose_table_rte_tables(table)}}.dump(2) + "\n";
-    case PoseTableFormat::bmv2:
-      return nlohmann::json{{"target", "bmv2"}, {"table_entries", pose_table_bmv2_entries(table)}}.dump(2) + "\n";
+    case PoseTableFormat::rte: {
+      nlohmann::ordered_json doc;
+      doc["tables"] = pose_table_rte_tables(table);
+      return dump_json_rows(doc) + "\n";
+    }
+    case PoseTableFormat::bmv2: {
+      nlohmann::ordered_json doc;
+      doc["target"] = "bmv2";
+      doc["table_entries"] = pose_table_bmv2_entries(table);
+      return dump_json_rows(doc) + "\n";
+    }
     case PoseTableFormat::cli: return pose_table_cli_commands(table);
   }
   return {};

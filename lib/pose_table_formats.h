@@ -30,15 +30,16 @@ std::vector<std::pair<std::string_view, std::uint16_t>> pose_entry_action_params
 std::vector<std::pair<std::string_view, unsigned>> pose_entry_key_values(const PoseEntry& e);
 std::string pose_entry_rule_name(const PoseEntry& e);  // "se9_es13", "all_active"
 
+// JSON pieces are ordered_json: keys in P4 declaration order (se, es, all_active; dx .. qw).
 // RTE user_config.json: one rule, and the table object
 // {"ingress::pose_correction_table": {"rules": [...], "default_rule": {...}}} to merge into "tables".
-nlohmann::json pose_entry_rte_rule(const PoseEntry& e);
-nlohmann::json pose_table_rte_tables(const PoseTable& table);
+nlohmann::ordered_json pose_entry_rte_rule(const PoseEntry& e);
+nlohmann::ordered_json pose_table_rte_tables(const PoseTable& table);
 
 // p4lang-tutorials runtime JSON: one element of "table_entries", and all of them
 // (the default action first).
-nlohmann::json pose_entry_bmv2_entry(const PoseEntry& e);
-nlohmann::json pose_table_bmv2_entries(const PoseTable& table);
+nlohmann::ordered_json pose_entry_bmv2_entry(const PoseEntry& e);
+nlohmann::ordered_json pose_table_bmv2_entries(const PoseTable& table);
 
 // simple_switch_CLI: one `table_add` line (no newline), and all lines with table_set_default first.
 std::string pose_entry_cli_command(const PoseEntry& e);

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "geometry.h"
+#include "json_rows.h"
 #include "pose_generator.h"
 #include "pose_table_formats.h"
 #include "test_support.h"
@@ -112,4 +113,22 @@ TEST(PoseTableFormats, SimpleSwitchCliCommands) {
 TEST(PoseTableFormats, FormatNames) {
   for (const auto& name : pose_table_format_names()) EXPECT_TRUE(parse_pose_table_format(name).has_value());
   EXPECT_FALSE(parse_pose_table_format("yaml").has_value());
+}
+
+TEST(JsonRows, ArraysOfObjectsOnePerLine) {
+  nlohmann::ordered_json j;
+  j["rules"] = nlohmann::ordered_json::array({{{"z", 1}, {"a", 2}}, {{"b", nullptr}}});
+  j["empty"] = nlohmann::ordered_json::array();
+  j["nested"]["list"] = {1, 2};
+  EXPECT_EQ(dump_json_rows(j),
+            "{\n"
+            "  \"rules\": [\n"
+            "    {\"z\":1,\"a\":2},\n"
+            "    {\"b\":null}\n"
+            "  ],\n"
+            "  \"empty\": [],\n"
+            "  \"nested\": {\n"
+            "    \"list\": [1,2]\n"
+            "  }\n"
+            "}");
 }
