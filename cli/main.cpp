@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
 
   edgep4::cli::Runner run;
   edgep4::cli::add_gen_table(app, run);
+  edgep4::cli::add_simulate(app, run);
+  edgep4::cli::add_synth(app, run);
 
   try {
     app.parse(argc, argv);
