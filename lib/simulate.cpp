@@ -80,7 +80,7 @@ void SimulationStats::add(const Decision& d, const IngressFrame& in, const Fixed
     p.bytes += e.bytes.size();
   }
   if (!d.edgep4) {
-    ++not_edgep4;
+    if (d.frame_status != FrameStatus::ok) ++not_edgep4;  // (a truncated capture was never parsed)
     return;
   }
   BindingStats& b = d.binding >= 0 ? bindings[static_cast<std::size_t>(d.binding)] : unbound;

@@ -264,8 +264,8 @@ GripTrace::GripTrace(const GripTraceOptions& options) : o_(options), rng_(option
   if (o_.geometry.cells() > wire::kMaxFsrCells) bad_option("geometry cells", o_.geometry.cells(), "too many");
   frames_ = frame_count_for(o_.seconds, o_.rate_hz);
   if (frames_ == 0) bad_option("--seconds", o_.seconds, "gives no frame at this rate");
-  // FSR part-to-part sensitivity varies (Interlink quotes +-6 % to +-25 %); a fixed gain per
-  // cell, drawn once, keeps one array consistent across frames.
+  // FSR part-to-part sensitivity varies by a few percent; a fixed gain per cell, drawn once,
+  // keeps one array consistent across frames.
   for (unsigned c = 0; c < o_.geometry.cells(); ++c) gain_.push_back(std::clamp(rng_.normal(1.0, 0.07), 0.9, 1.15));
   const auto& s = o_.geometry.scales;
   static constexpr std::array<std::string_view, 3> kAxes{"x", "y", "z"};

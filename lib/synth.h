@@ -99,7 +99,7 @@ struct GripTraceOptions {
   std::uint64_t seed = 1;
   std::uint16_t tid = 2;
   double tool_width_mm = 6;          // width of the tool's flat contact surface
-  double cell_radius_mm = 2.54;      // FSR active area radius (Interlink FSR 400: 5.08 mm diameter)
+  double cell_radius_mm = 2.54;      // FSR active area radius (assumed: a small round FSR, 5.08 mm)
   double pressed_counts = 620;       // ADC counts of a fully covered cell under 75 % grip force
   std::array<double, 3> robot_position_mm{150, -120, 200};
   double jitter_us = 20;
