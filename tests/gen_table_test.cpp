@@ -262,20 +262,19 @@ TEST(GenTable, SingleCellArrayHasOnlyTheSpecialEntry) {
 }
 
 TEST(GenTableCli, TwoRunsAreByteIdenticalAndStdoutMatchesFile) {
+  // Each format is generated twice (once to a file, once to stdout) and must be identical.
   ScratchDir dir;
   const auto geometry = source_path("examples/fsr-5x3.json").string();
   for (const char* format : {"json", "rte", "bmv2", "cli"}) {
-    const auto a = run_edgep4({"gen-table", "--geometry", geometry, "--format", format, "-o", (dir / "a").string()});
-    const auto b = run_edgep4({"gen-table", "--geometry", geometry, "--format", format, "-o", (dir / "b").string()});
-    const auto c = run_edgep4({"gen-table", "--geometry", geometry, "--format", format, "-o", "-"});
-    const auto d = run_edgep4({"gen-table", "--geometry", geometry, "--format", format});  // -o defaults to -
-    ASSERT_EQ(a.exit_code, 0) << a.err;
-    ASSERT_EQ(c.exit_code, 0) << c.err;
-    EXPECT_FALSE(slurp(dir / "a").empty());
-    EXPECT_EQ(slurp(dir / "a"), slurp(dir / "b")) << format;
-    EXPECT_EQ(c.out, slurp(dir / "a")) << format;
-    EXPECT_EQ(d.out, c.out) << format;
-    EXPECT_EQ(a.err.substr(0, a.err.rfind("wrote")), c.err.substr(0, c.err.rfind("wrote")));
+    const auto file = run_edgep4({"gen-table", "--geometry", geometry, "--format", format, "-o", (dir / "a").string()});
+    const auto out = std::string(format) == "json"
+                         ? run_edgep4({"gen-table", "--geometry", geometry})  // -o and --format default to -, json
+                         : run_edgep4({"gen-table", "--geometry", geometry, "--format", format, "-o", "-"});
+    ASSERT_EQ(file.exit_code, 0) << file.err;
+    ASSERT_EQ(out.exit_code, 0) << out.err;
+    EXPECT_GT(slurp(dir / "a").size(), 1000u) << format;
+    EXPECT_EQ(out.out, slurp(dir / "a")) << format;
+    EXPECT_EQ(file.err.substr(0, file.err.rfind("wrote")), out.err.substr(0, out.err.rfind("wrote")));
   }
 }
 

@@ -15,8 +15,10 @@ using namespace edgep4::testing;
 
 namespace {
 
-nlohmann::json example_json() {
-  return pose_table_to_json(generate_pose_table(load_geometry(source_path("examples/fsr-5x3.json"))));
+const nlohmann::json& example_json() {
+  static const nlohmann::json json =
+      pose_table_to_json(generate_pose_table(load_geometry(source_path("examples/fsr-5x3.json"))));
+  return json;
 }
 
 std::string load_error(const std::function<void(nlohmann::json&)>& edit) {
