@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   edgep4::cli::add_gen_table(app, run);
   edgep4::cli::add_simulate(app, run);
   edgep4::cli::add_synth(app, run);
+  edgep4::cli::add_deploy(app, run);
 
   try {
     app.parse(argc, argv);

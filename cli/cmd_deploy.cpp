@@ -1,0 +1,102 @@
+// edgep4 deploy: build, load and verify a rendered design on one switch or an inventory.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "deploy.h"
+#include "deploy_state.h"
+#include "error.h"
+#include "inventory.h"
+
+namespace edgep4::cli {
+
+namespace {
+struct DeployArgs {
+  std::string target;
+  std::string dir;
+  std::string rte;
+  std::string inventory;
+  std::string state_dir;
+  std::string name;
+  bool dry_run = false;
+  std::string platform = kDefaultPlatform;
+  std::string sdk = kDefaultSdk;
+  std::vector<std::string> build_flags;
+  std::vector<std::string> interfaces;
+  std::vector<std::string> p4c_flags;
+  double ready_timeout_s = 15;
+  double connect_timeout_s = 3;
+};
+
+std::chrono::milliseconds seconds(double s, const std::string& option) {
+  if (!(s > 0) || s > 86400) throw InputError(fmt::format("{} = {}: expected seconds in (0, 86400]", option, s));
+  return std::chrono::milliseconds(static_cast<long long>(s * 1000));
+}
+}  // namespace
+
+void add_deploy(CLI::App& app, Runner& run) {
+  auto args = std::make_shared<DeployArgs>();
+  auto* cmd = app.add_subcommand("deploy", "Build a rendered design, load it onto a switch and verify it (transactional)");
+  cmd->add_option("--target", args->target, "agilio or bmv2")->required();
+  auto* dir = cmd->add_option("--dir", args->dir, "rendered directory (edgep4 render --out)");
+  auto* rte = cmd->add_option("--rte", args->rte,
+                              "agilio: RTE HOST:PORT (default 127.0.0.1:20206); bmv2: Thrift HOST:PORT (default 127.0.0.1:9090)");
+  auto* inv = cmd->add_option("--inventory", args->inventory, "JSON file: switches [{name, target, rte, dir}], deployed in order");
+  dir->excludes(inv);
+  rte->excludes(inv);
+  cmd->add_flag("--dry-run", args->dry_run, "print every command in order, execute nothing");
+  cmd->add_option("--state-dir", args->state_dir,
+                  "where deployed designs are kept for rollback (default $XDG_STATE_HOME/edgep4 or ~/.local/state/edgep4)");
+  cmd->add_option("--name", args->name, "switch name in reports (default: the address)");
+  cmd->add_option("--platform", args->platform, "agilio: nfp4build -l platform (lithium, hydrogen, beryllium, carbon, ...)")
+      ->capture_default_str();
+  cmd->add_option("--sdk", args->sdk, "agilio: Netronome SDK directory (tools in SDK/p4/bin or SDK/bin)")->capture_default_str();
+  cmd->add_option("--build-flag", args->build_flags, "agilio: extra nfp4build argument, repeatable (--build-flag=-DPIF_PLUGIN_INIT)");
+  cmd->add_option("-i,--interface", args->interfaces, "bmv2: start simple_switch with PORT@IFACE, repeatable (else attach to a running one)");
+  cmd->add_option("--p4c-flag", args->p4c_flags, "bmv2: extra p4c-bm2-ss argument, repeatable");
+  cmd->add_option("--ready-timeout", args->ready_timeout_s, "bmv2: seconds to wait for the Thrift port")->capture_default_str();
+  cmd->add_option("--connect-timeout", args->connect_timeout_s, "seconds for the reachability check")->capture_default_str();
+
+  cmd->callback([args, &run] {
+    run = [args]() -> int {
+      if (args->dir.empty() && args->inventory.empty()) throw InputError("deploy: give --dir RENDERED_DIR or --inventory FILE");
+      DeployOptions o;
+      o.target = parse_target(args->target, "--target");
+      o.dry_run = args->dry_run;
+      o.state_root = args->state_dir.empty() ? default_state_root() : std::filesystem::path(args->state_dir);
+      o.platform = args->platform;
+      o.sdk = args->sdk;
+      o.build_flags = args->build_flags;
+      o.interfaces = args->interfaces;
+      o.p4c_flags = args->p4c_flags;
+      o.ready_timeout = seconds(args->ready_timeout_s, "--ready-timeout");
+      o.connect_timeout = seconds(args->connect_timeout_s, "--connect-timeout");
+
+      SystemProcessRunner system;
+      EchoingProcessRunner echoing(system, std::cout);
+      DryRunProcessRunner dry(std::cout);
+      ProcessRunner& runner = o.dry_run ? static_cast<ProcessRunner&>(dry) : echoing;
+
+      if (!args->inventory.empty()) {
+        const auto switches = load_inventory(args->inventory, o.target);
+        const auto outcomes = deploy_inventory(switches, o, runner, std::cout, std::cerr);
+        std::size_t failed = 0;
+        for (const auto& x : outcomes) failed += x.ok ? 0 : 1;
+        if (failed > 0)
+          throw RuntimeError(fmt::format("{} of {} switches failed (see above); the others are deployed", failed, outcomes.size()));
+        return 0;
+      }
+      const std::uint16_t default_port = o.target == DeployTarget::agilio ? kRteDefaultPort : kBmv2DefaultThriftPort;
+      o.endpoint = parse_endpoint(args->rte.empty() ? "127.0.0.1" : args->rte, default_port, "--rte");
+      o.rendered_dir = args->dir;
+      o.switch_name = args->name.empty() ? o.endpoint.str() : args->name;
+      check_deploy_inputs(o);
+      deploy_switch(o, runner, std::cout);
+      return 0;
+    };
+  });
+}
+
+}  // namespace edgep4::cli

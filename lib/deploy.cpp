@@ -1,0 +1,81 @@
+#include "deploy.h"
+
+#include <fmt/format.h>
+
+#include <ostream>
+
+#include "deploy_targets.h"
+
+namespace edgep4 {
+
+namespace {
+std::string last_lines(const std::string& text, std::size_t max_lines) {
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    auto nl = text.find('\n', start);
+    if (nl == std::string::npos) nl = text.size();
+    lines.push_back(text.substr(start, nl - start));
+    start = nl + 1;
+  }
+  while (!lines.empty() && lines.back().find_first_not_of(" \t\r") == std::string::npos) lines.pop_back();
+  std::string out;
+  const std::size_t from = lines.size() > max_lines ? lines.size() - max_lines : 0;
+  if (from > 0) out += fmt::format("    ({} earlier lines omitted)\n", from);
+  for (std::size_t i = from; i < lines.size(); ++i) out += "    " + lines[i] + "\n";
+  if (!out.empty()) out.pop_back();
+  return out;
+}
+
+std::string failure_text(const std::string& step, const std::vector<std::string>& argv, int exit_code, bool timed_out,
+                         const std::string& err, const std::string& out) {
+  const std::string tool = argv.empty() ? "command" : std::filesystem::path(argv[0]).filename().string();
+  std::string text = timed_out ? fmt::format("step '{}' failed: {} did not finish in time and was stopped (exit code {})",
+                                             step, tool, exit_code)
+                               : fmt::format("step '{}' failed: {} exited with code {}", step, tool, exit_code);
+  text += "\n  command: " + format_command(argv).substr(2);
+  if (!err.empty()) text += "\n  stderr:\n" + last_lines(err, 20);
+  else if (!out.empty()) text += "\n  stdout (stderr was empty):\n" + last_lines(out, 20);
+  else text += "\n  stderr: (empty)";
+  return text;
+}
+}  // namespace
+
+StepFailure::StepFailure(std::string step, std::vector<std::string> argv, int exit_code, bool timed_out,
+                         std::string err, std::string out)
+    : RuntimeError(failure_text(step, argv, exit_code, timed_out, err, out)), step_(std::move(step)) {}
+
+StepFailure::StepFailure(std::string step, std::string message)
+    : RuntimeError(fmt::format("step '{}' failed: {}", step, message)), step_(std::move(step)) {}
+
+ProcessResult run_step(ProcessRunner& runner, const std::string& step, ProcessRequest request) {
+  ProcessResult r = runner.run(request);
+  if (!r.ok()) throw StepFailure(step, request.argv, r.exit_code, r.timed_out, r.err, r.out);
+  return r;
+}
+
+std::string resolve_tool(const std::string& name, const std::vector<std::filesystem::path>& dirs, bool dry_run,
+                         std::ostream& log, const std::string& how_to_fix) {
+  if (auto found = find_executable(name, dirs)) return found->string();
+  std::string where = "on PATH";
+  for (const auto& d : dirs) where += ", in " + d.string();
+  if (!dry_run) throw InputError(fmt::format("{} not found ({}): {}", name, where, how_to_fix));
+  log << fmt::format("# note: {} not found ({}); a real run would stop here: {}\n", name, where, how_to_fix);
+  return name;
+}
+
+std::vector<std::filesystem::path> sdk_tool_dirs(const std::filesystem::path& sdk) {
+  return {sdk / "p4" / "bin", sdk / "bin"};
+}
+
+void check_deploy_inputs(const DeployOptions& options) {
+  if (options.target == DeployTarget::agilio) check_agilio_inputs(options);
+  else check_bmv2_inputs(options);
+}
+
+DeployResult deploy_switch(const DeployOptions& options, ProcessRunner& runner, std::ostream& log) {
+  if (options.target == DeployTarget::agilio) return deploy_agilio(options, runner, log);
+  return deploy_bmv2(options, runner, log);
+}
+
+}  // namespace edgep4

@@ -1,0 +1,82 @@
+#pragma once
+// `edgep4 deploy`: build a rendered design, load it onto a switch, read the state back and
+// compare it with what was meant. A deploy either verifies or leaves the switch running
+// what it ran before (see deploy_state.h for where "before" is kept).
+#include <chrono>
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "error.h"
+#include "process_runner.h"
+#include "rendered_dir.h"
+#include "tcp_probe.h"
+
+namespace edgep4 {
+
+inline constexpr std::uint16_t kRteDefaultPort = 20206;
+inline constexpr std::uint16_t kBmv2DefaultThriftPort = 9090;
+inline constexpr const char* kDefaultSdk = "/opt/netronome";
+inline constexpr const char* kDefaultPlatform = "lithium";
+
+struct DeployOptions {
+  DeployTarget target = DeployTarget::agilio;
+  std::filesystem::path rendered_dir;
+  Endpoint endpoint;                 // RTE (agilio) or Thrift server (bmv2)
+  std::string switch_name = "switch";
+  std::filesystem::path state_root;  // see deploy_state.h
+  bool dry_run = false;
+
+  // Agilio
+  std::string platform = kDefaultPlatform;
+  std::filesystem::path sdk = kDefaultSdk;
+  std::vector<std::string> build_flags;  // appended to nfp4build verbatim
+
+  // BMv2
+  std::vector<std::string> interfaces;   // "0@veth0": start simple_switch with these
+  std::vector<std::string> p4c_flags;    // appended to p4c-bm2-ss verbatim
+
+  std::chrono::milliseconds connect_timeout{std::chrono::seconds(3)};
+  std::chrono::milliseconds ready_timeout{std::chrono::seconds(15)};
+  std::chrono::milliseconds build_timeout{std::chrono::minutes(30)};
+  std::chrono::milliseconds load_timeout{std::chrono::minutes(5)};
+  std::chrono::milliseconds query_timeout{std::chrono::minutes(1)};
+};
+
+// An external command that failed: which step, what ran, how it ended.
+class StepFailure : public RuntimeError {
+ public:
+  StepFailure(std::string step, std::vector<std::string> argv, int exit_code, bool timed_out, std::string err,
+              std::string out);
+  StepFailure(std::string step, std::string message);  // a failure that is not a command's exit
+  const std::string& step() const { return step_; }
+
+ private:
+  std::string step_;
+};
+
+struct DeployResult {
+  bool ok = false;
+  std::string summary;  // one line: what is on the switch now
+};
+
+// Checks everything that can be checked without touching a switch (files, manifests,
+// tools); InputError on the first problem. Called for every switch before any deploy runs.
+void check_deploy_inputs(const DeployOptions& options);
+
+// Runs one deploy, transcript to `log`. Returns ok with a summary, or throws StepFailure /
+// RuntimeError whose message includes what the rollback did.
+DeployResult deploy_switch(const DeployOptions& options, ProcessRunner& runner, std::ostream& log);
+
+// ---- shared by the target implementations and `task` ----
+
+// Runs one command as part of `step`; throws StepFailure unless it exits 0.
+ProcessResult run_step(ProcessRunner& runner, const std::string& step, ProcessRequest request);
+
+// Resolved tool path, or the bare name in a dry run when it is missing (with a note to `log`).
+std::string resolve_tool(const std::string& name, const std::vector<std::filesystem::path>& dirs, bool dry_run,
+                         std::ostream& log, const std::string& how_to_fix);
+
+}  // namespace edgep4

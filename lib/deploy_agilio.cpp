@@ -1,0 +1,196 @@
+// Agilio: nfp4build → rtecli design-load → read-back through rtecli -j, with the previous
+// design put back when anything fails after the card was touched.
+#include <fmt/format.h>
+
+#include <ostream>
+#include <sstream>
+
+#include "deploy_state.h"
+#include "deploy_targets.h"
+#include "rte_client.h"
+
+namespace edgep4 {
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kSdkHint =
+    "install the Netronome Agilio SDK 6.x, or point at it with --sdk DIR (the directory holding p4/bin/nfp4build, "
+    "default /opt/netronome), or put the SDK's p4/bin on PATH";
+
+struct AgilioTools {
+  std::string nfp4build;
+  std::string rtecli;
+};
+
+AgilioTools find_agilio_tools(const DeployOptions& o, std::ostream& log) {
+  const auto dirs = sdk_tool_dirs(o.sdk);
+  return {resolve_tool("nfp4build", dirs, o.dry_run, log, kSdkHint), resolve_tool("rtecli", dirs, o.dry_run, log, kSdkHint)};
+}
+
+// Where a design lives inside a state slot (pending/ while deploying, current/ after).
+struct DesignFiles {
+  fs::path root;
+  fs::path nffw() const { return root / "edgep4.nffw"; }
+  fs::path pif() const { return root / "pif"; }
+  fs::path design_json() const { return root / "pif" / "pif_design.json"; }
+  fs::path rendered() const { return root / "rendered"; }
+  fs::path user_config() const { return root / "rendered" / "user_config.json"; }
+};
+
+std::vector<std::string> nfp4build_argv(const std::string& tool, const DesignFiles& d, const DeployOptions& o) {
+  std::vector<std::string> argv = {tool,
+                                   "-o", d.nffw().string(),
+                                   "-p", d.pif().string(),
+                                   "-4", (d.rendered() / "main.p4").string(),
+                                   "-c", (d.rendered() / "plugin.c").string(),
+                                   "-l", o.platform,
+                                   "--nfp4c_p4_version", "16",
+                                   "--nfp4c_I", (o.sdk / "p4" / "include" / "16" / "p4include").string()};
+  argv.insert(argv.end(), o.build_flags.begin(), o.build_flags.end());
+  return argv;
+}
+
+std::string manual_restore_hint(const std::string& rtecli, const Endpoint& ep, const DesignFiles& d) {
+  return fmt::format("to restore by hand: {} -r {} -p {} design-load -f {} -p {} -c {}", rtecli, ep.host, ep.port,
+                     d.nffw().string(), d.design_json().string(), d.user_config().string());
+}
+
+// Puts the card back to what it ran before; returns the sentence that tells the user.
+std::string rollback(RteClient& rte, const AgilioTools& tools, const DeployOptions& o, SwitchState& state,
+                     const std::optional<DeploymentRecord>& previous, bool loaded_before, std::ostream& log) {
+  log << "-- rollback\n";
+  const DesignFiles prev{state.current_dir()};
+  std::error_code ec;
+  const bool restorable = previous && fs::is_regular_file(prev.nffw(), ec) && fs::is_regular_file(prev.design_json(), ec) &&
+                          fs::is_regular_file(prev.user_config(), ec);
+  try {
+    if (restorable) {
+      rte.design_load("rollback", prev.nffw(), prev.design_json(), prev.user_config(), o.load_timeout);
+      const auto diffs = rte.verify("rollback", load_rte_config(prev.user_config()));
+      if (!diffs.empty())
+        return fmt::format("ROLLBACK INCOMPLETE: the previous design (rendered from {}, deployed {}) was loaded again, "
+                           "but its read-back differs:\n  {}\n{}",
+                           previous->source_dir, previous->deployed_at, fmt::join(diffs, "\n  "),
+                           manual_restore_hint(tools.rtecli, o.endpoint, prev));
+      return fmt::format("rolled back: the previous design (rendered from {}, deployed {}) is loaded again on RTE {} "
+                         "and verified",
+                         previous->source_dir, previous->deployed_at, o.endpoint.str());
+    }
+    rte.design_unload("rollback", o.load_timeout);
+    if (loaded_before)
+      return fmt::format("rolled back as far as possible: the design loaded before was not deployed by edgep4 (no record "
+                         "in {}), so it cannot be restored; the failed design was unloaded and the card has no design now",
+                         state.dir().string());
+    return "rolled back: the failed design was unloaded; the card has no design loaded, as before";
+  } catch (const std::exception& e) {
+    return fmt::format("ROLLBACK FAILED, the switch state is unknown: {}\n{}", e.what(),
+                       restorable ? manual_restore_hint(tools.rtecli, o.endpoint, prev)
+                                  : std::string("no earlier edgep4 design is recorded for this switch"));
+  }
+}
+
+}  // namespace
+
+void check_agilio_inputs(const DeployOptions& o) {
+  const auto rendered = check_rendered_dir(o.rendered_dir, DeployTarget::agilio);
+  load_rte_config(rendered.file("user_config.json"));
+  if (!o.dry_run) {
+    std::ostringstream ignored;
+    find_agilio_tools(o, ignored);
+  }
+}
+
+DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::ostream& log) {
+  const auto rendered = check_rendered_dir(o.rendered_dir, DeployTarget::agilio);
+  const auto config = load_rte_config(rendered.file("user_config.json"));
+  const AgilioTools tools = find_agilio_tools(o, log);
+  RteClient rte(runner, tools.rtecli, o.endpoint, o.query_timeout);
+
+  SwitchState state(o.state_root, DeployTarget::agilio, o.endpoint);
+  const auto previous = state.current_record();
+  const DesignFiles next{state.pending()};
+
+  log << fmt::format("== deploy {} to agilio switch '{}' (RTE {}){}\n", rendered.dir.string(), o.switch_name,
+                     o.endpoint.str(), o.dry_run ? ", dry run: nothing is executed" : "");
+  if (previous)
+    log << fmt::format("# previous deployment: {} (deployed {})\n", previous->source_dir, previous->deployed_at);
+
+  bool touched = false;
+  bool loaded_before = false;
+  try {
+    log << "-- reach\n";
+    if (runner.executes()) {
+      if (auto why = tcp_connect_error(o.endpoint, o.connect_timeout))
+        throw StepFailure("reach", fmt::format("RTE {} is not reachable: {}. Is nfp-sdk6-rte running on that host "
+                                               "(RTE Thrift port, default {})? Set the address with --rte HOST:PORT",
+                                               o.endpoint.str(), *why, kRteDefaultPort));
+    } else {
+      log << fmt::format("# would check that {} accepts TCP connections\n", o.endpoint.str());
+    }
+    loaded_before = rte.is_loaded("reach");
+    if (runner.executes()) {
+      state.begin();
+      copy_tree(rendered.dir, next.rendered());
+    }
+
+    log << "-- build\n";
+    ProcessRequest build;
+    build.argv = nfp4build_argv(tools.nfp4build, next, o);
+    build.cwd = next.root;  // nfp4build leaves Makefile-nfp4build and friends in its working directory
+    build.timeout = o.build_timeout;
+    run_step(runner, "build", std::move(build));
+    if (runner.executes()) {
+      std::error_code ec;
+      for (const auto& f : {next.nffw(), next.design_json()})
+        if (!fs::is_regular_file(f, ec)) throw StepFailure("build", fmt::format("nfp4build exited 0 but did not write {}", f.string()));
+    }
+
+    log << "-- load\n";
+    touched = true;
+    if (loaded_before) rte.design_unload("load", o.load_timeout);
+    rte.design_load("load", next.nffw(), next.design_json(), next.user_config(), o.load_timeout);
+
+    log << "-- verify\n";
+    const auto diffs = rte.verify("verify", config);
+    if (!diffs.empty())
+      throw StepFailure("verify", fmt::format("{} difference{} between {} and what RTE {} reports:\n  {}", diffs.size(),
+                                              diffs.size() == 1 ? "" : "s", rendered.file("user_config.json").string(),
+                                              o.endpoint.str(), fmt::join(diffs, "\n  ")));
+
+    std::size_t rules = 0;
+    for (const auto& t : config.tables) rules += t.rules.size();
+    const std::string summary = fmt::format("{} tables, {} rules, {} register settings", config.tables.size(), rules,
+                                            config.registers.size());
+    if (!runner.executes()) {
+      log << "-- dry run complete: nothing was executed\n";
+      return DeployResult{true, fmt::format("dry run: would deploy {} ({})", rendered.dir.string(), summary)};
+    }
+    DeploymentRecord record;
+    record.target = "agilio";
+    record.endpoint = o.endpoint.str();
+    record.switch_name = o.switch_name;
+    record.source_dir = rendered.dir.string();
+    record.deployed_at = utc_timestamp_now();
+    record.edgep4_version = EDGEP4_VERSION;
+    record.manifest = rendered.manifest;
+    state.commit(record);
+    log << fmt::format("ok: '{}' runs {} on RTE {}, verified ({})\n", o.switch_name, rendered.dir.string(),
+                       o.endpoint.str(), summary);
+    return DeployResult{true, fmt::format("deployed and verified ({})", summary)};
+  } catch (const InputError&) {
+    state.discard();
+    throw;
+  } catch (const std::exception& e) {
+    std::string message = e.what();
+    if (!touched) {
+      message += "\nThe switch was not changed.";
+    } else {
+      message += "\n" + rollback(rte, tools, o, state, previous, loaded_before, log);
+    }
+    state.discard();
+    throw RuntimeError(message);
+  }
+}
+
+}  // namespace edgep4
