@@ -84,8 +84,11 @@ void add_deploy(CLI::App& app, Runner& run) {
         const auto outcomes = deploy_inventory(switches, o, runner, std::cout, std::cerr);
         std::size_t failed = 0;
         for (const auto& x : outcomes) failed += x.ok ? 0 : 1;
+        if (failed == outcomes.size())
+          throw RuntimeError(fmt::format("all {} switches failed (see above)", failed));
         if (failed > 0)
-          throw RuntimeError(fmt::format("{} of {} switches failed (see above); the others are deployed", failed, outcomes.size()));
+          throw RuntimeError(fmt::format("{} of {} switches failed (see above); the others are deployed and verified",
+                                         failed, outcomes.size()));
         return 0;
       }
       const std::uint16_t default_port = o.target == DeployTarget::agilio ? kRteDefaultPort : kBmv2DefaultThriftPort;

@@ -15,8 +15,12 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* kSdkHint =
-    "install the Netronome Agilio SDK 6.x, or point at it with --sdk DIR (the directory holding p4/bin/nfp4build, "
-    "default /opt/netronome), or put the SDK's p4/bin on PATH";
+    "install the Netronome Agilio SDK 6.x or pass --sdk DIR (the directory holding p4/bin/nfp4build; default "
+    "/opt/netronome), or put the SDK's p4/bin on PATH";
+
+std::string count_of(std::size_t n, const std::string& noun) {
+  return fmt::format("{} {}{}", n, noun, n == 1 ? "" : "s");
+}
 
 struct AgilioTools {
   std::string nfp4build;
@@ -132,6 +136,8 @@ DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::o
     if (runner.executes()) {
       state.begin();
       copy_tree(rendered.dir, next.rendered());
+    } else {
+      log << fmt::format("# would copy {} to {}\n", rendered.dir.string(), next.rendered().string());
     }
 
     log << "-- build\n";
@@ -148,7 +154,12 @@ DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::o
 
     log << "-- load\n";
     touched = true;
-    if (loaded_before) rte.design_unload("load", o.load_timeout);
+    if (!runner.executes())
+      log << (previous ? fmt::format("# on a failure from here on, the previous design in {} is loaded again\n",
+                                     state.current_dir().string())
+                       : std::string("# on a failure from here on, the new design is unloaded again\n"));
+    if (!runner.executes()) log << "# if status reported a design loaded, it is unloaded first:\n";
+    if (loaded_before || !runner.executes()) rte.design_unload("load", o.load_timeout);
     rte.design_load("load", next.nffw(), next.design_json(), next.user_config(), o.load_timeout);
 
     log << "-- verify\n";
@@ -160,8 +171,8 @@ DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::o
 
     std::size_t rules = 0;
     for (const auto& t : config.tables) rules += t.rules.size();
-    const std::string summary = fmt::format("{} tables, {} rules, {} register settings", config.tables.size(), rules,
-                                            config.registers.size());
+    const std::string summary = fmt::format("{}, {}, {}", count_of(config.tables.size(), "table"), count_of(rules, "rule"),
+                                            count_of(config.registers.size(), "register setting"));
     if (!runner.executes()) {
       log << "-- dry run complete: nothing was executed\n";
       return DeployResult{true, fmt::format("dry run: would deploy {} ({})", rendered.dir.string(), summary)};

@@ -113,15 +113,25 @@ void terminate_group(pid_t pid) {
 
 std::string format_command(const std::vector<std::string>& argv, const std::string& stdin_label) {
   std::string line = "$";
-  for (const auto& a : argv) line += " " + quote(a);
-  if (!stdin_label.empty()) line += " < " + quote(stdin_label);
+  for (const auto& a : argv) {
+    line += ' ';
+    line += quote(a);
+  }
+  if (!stdin_label.empty()) {
+    line += " < ";
+    line += quote(stdin_label);
+  }
   return line;
 }
 
 std::string format_request(const ProcessRequest& request) {
   const std::string line = format_command(request.argv, request.stdin_label);
   if (request.cwd.empty()) return line;
-  return "$ cd " + quote(request.cwd.string()) + " &&" + line.substr(1);
+  std::string out = "$ cd ";
+  out += quote(request.cwd.string());
+  out += " &&";
+  out += line.substr(1);
+  return out;
 }
 
 std::optional<fs::path> find_executable(const std::string& name, const std::vector<fs::path>& extra_dirs) {
@@ -135,9 +145,8 @@ std::optional<fs::path> find_executable(const std::string& name, const std::vect
   std::string_view rest = path ? path : "/usr/bin:/bin";
   while (true) {
     const auto colon = rest.find(':');
-    std::string dir(rest.substr(0, colon));
-    if (dir.empty()) dir = ".";
-    if (is_executable_file(fs::path(dir) / name)) return fs::path(dir) / name;
+    const fs::path dir = colon == 0 || rest.empty() ? fs::path(".") : fs::path(std::string(rest.substr(0, colon)));
+    if (is_executable_file(dir / name)) return dir / name;
     if (colon == std::string_view::npos) break;
     rest.remove_prefix(colon + 1);
   }

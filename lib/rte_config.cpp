@@ -84,6 +84,13 @@ nlohmann::json canonical_fields(const nlohmann::json& fields) {
 
 std::string describe(const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 
+// A match or parameter spec as the user wrote it: "-100" for {"value": "-100"}.
+std::string describe_spec(const nlohmann::json& spec) {
+  if (spec.is_null()) return "(absent)";
+  if (spec.is_object() && spec.size() == 1 && spec.contains("value")) return describe(spec["value"]);
+  return spec.dump();
+}
+
 }  // namespace
 
 const RteTable* RteConfig::table(const std::string& name) const {
@@ -270,7 +277,7 @@ std::vector<std::string> diff_rte_table(const RteTable& expected, const RteReadT
         if (wv == hv) continue;
         diffs.push_back(fmt::format("table {} {}: {} '{}' expected {}, read back {}", expected.name, label,
                                     std::string(part) == "match" ? "match field" : "action parameter", k,
-                                    wv.is_null() ? "(absent)" : wv.dump(), hv.is_null() ? "(absent)" : hv.dump()));
+                                    describe_spec(wv), describe_spec(hv)));
       }
     }
     if (w.value("priority", nlohmann::json()) != h.value("priority", nlohmann::json()))
