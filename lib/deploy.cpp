@@ -64,6 +64,12 @@ std::string resolve_tool(const std::string& name, const std::vector<std::filesys
   return name;
 }
 
+std::string count_of(std::size_t n, const std::string& noun) {
+  if (n == 1) return fmt::format("1 {}", noun);
+  if (!noun.empty() && noun.back() == 'y') return fmt::format("{} {}ies", n, noun.substr(0, noun.size() - 1));
+  return fmt::format("{} {}s", n, noun);
+}
+
 std::vector<std::filesystem::path> sdk_tool_dirs(const std::filesystem::path& sdk) {
   return {sdk / "p4" / "bin", sdk / "bin"};
 }

@@ -75,6 +75,9 @@ DeployResult deploy_switch(const DeployOptions& options, ProcessRunner& runner, 
 // Runs one command as part of `step`; throws StepFailure unless it exits 0.
 ProcessResult run_step(ProcessRunner& runner, const std::string& step, ProcessRequest request);
 
+// "1 rule", "3 rules": report wording.
+std::string count_of(std::size_t n, const std::string& noun);
+
 // Resolved tool path, or the bare name in a dry run when it is missing (with a note to `log`).
 std::string resolve_tool(const std::string& name, const std::vector<std::filesystem::path>& dirs, bool dry_run,
                          std::ostream& log, const std::string& how_to_fix);

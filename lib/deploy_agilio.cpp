@@ -18,10 +18,6 @@ const char* kSdkHint =
     "install the Netronome Agilio SDK 6.x or pass --sdk DIR (the directory holding p4/bin/nfp4build; default "
     "/opt/netronome), or put the SDK's p4/bin on PATH";
 
-std::string count_of(std::size_t n, const std::string& noun) {
-  return fmt::format("{} {}{}", n, noun, n == 1 ? "" : "s");
-}
-
 struct AgilioTools {
   std::string nfp4build;
   std::string rtecli;

@@ -205,4 +205,24 @@ inline void write_agilio_rendered(const std::filesystem::path& dir, const nlohma
                  .dump(2));
 }
 
+inline std::string sample_commands(int threshold = 50) {
+  return "# EdgeP4 simple_switch_CLI commands (hand-written test design)\n"
+         "table_set_default ingress.tid_table set_task_forward\n"
+         "table_add ingress.tid_table set_task_tremor 1 => " + std::to_string(threshold) + " 0\n"
+         "table_add ingress.tid_table set_task_pose 2 => 1\n"
+         "\n"
+         "table_add ingress.pose_correction_table pose_correct 9 13 0 => 0xff9c 32 0 0 0 3827 9239\n"
+         "mirroring_add 5 2\n"
+         "register_write old_x 0 0\n";
+}
+
+inline void write_bmv2_rendered(const std::filesystem::path& dir, const std::string& commands = sample_commands()) {
+  std::filesystem::create_directories(dir);
+  write_text(dir / "main.p4", "#include <core.p4>\n#include <v1model.p4>\n// hand-written test design\n");
+  write_text(dir / "commands.txt", commands);
+  write_text(dir / "runtime.json", "{}\n");
+  write_text(dir / "manifest.json",
+             nlohmann::json{{"target", "bmv2"}, {"files", {"main.p4", "commands.txt", "runtime.json"}}}.dump(2));
+}
+
 }  // namespace edgep4::testing

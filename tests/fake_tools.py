@@ -373,6 +373,12 @@ def simple_switch_CLI():
         elif cmd == "swap_configs":
             st.update({"config": st.pop("pending_config", st["config"]), "tables": {}, "defaults": {}, "next": {}})
             out.append(prompt)
+        elif cmd == "register_write":
+            st.setdefault("registers", {}).setdefault(rest[0], {})[rest[1]] = cli_value(rest[2])
+            out.append(prompt)
+        elif cmd == "register_read":
+            value = st.get("registers", {}).get(rest[0], {}).get(rest[1], 0)
+            out.append(prompt + "%s[%s]= %d" % (rest[0], rest[1], value))
         elif cmd == "table_num_entries":
             out.append(prompt + str(len(st["tables"].get(rest[0], {}))))
         elif cmd == "mirroring_get":
