@@ -30,6 +30,39 @@ inline constexpr std::string_view kPoseKeys[] = {kPoseKeySe, kPoseKeyEs, kPoseKe
 // Parameters of pose_correct, in declaration order.
 inline constexpr std::string_view kPoseParams[] = {"dx", "dy", "dz", "qx", "qy", "qz", "qw"};
 
+// Task bindings (render): the 14-bit task id, optionally with the ingress port, selects
+// the task. The (task id, port) table is applied first; on a miss the task-id table.
+inline constexpr std::string_view kTaskPortTable = "task_binding_port";
+inline constexpr std::string_view kTaskTable = "task_binding";
+inline constexpr std::string_view kTaskKeyTaskId = "task_id";                           // user metadata
+inline constexpr std::string_view kIngressPortField = "standard_metadata.ingress_port";  // both control planes
+inline constexpr std::string_view kActionBindForward = "bind_forward";
+inline constexpr std::string_view kActionBindTremor = "bind_tremor";
+inline constexpr std::string_view kActionBindPose = "bind_pose";
+inline constexpr std::string_view kActionUnknownForward = "unknown_tid_forward";  // default of task_binding
+inline constexpr std::string_view kActionUnknownDrop = "unknown_tid_drop";
+// Parameters, in declaration order.
+inline constexpr std::string_view kBindForwardParams[] = {"binding"};
+inline constexpr std::string_view kBindTremorParams[] = {"binding", "threshold", "force_buttons", "heartbeat"};
+inline constexpr std::string_view kBindPoseParams[] = {"binding", "fsr_threshold", "clone_session"};
+
+// Static forwarding: ingress port -> egress port; no rule drops the frame.
+inline constexpr std::string_view kRouteTable = "route";
+inline constexpr std::string_view kActionRouteTo = "route_to";
+inline constexpr std::string_view kActionNoRoute = "no_route";
+inline constexpr std::string_view kRouteToParams[] = {"port"};
+
+// Per-binding tremor-suppression registers (index = binding): the last forwarded frame.
+inline constexpr std::string_view kRegTremorValid = "tremor_valid";
+inline constexpr std::string_view kRegTremorX = "tremor_x";
+inline constexpr std::string_view kRegTremorY = "tremor_y";
+inline constexpr std::string_view kRegTremorZ = "tremor_z";
+inline constexpr std::string_view kRegTremorB1 = "tremor_b1";
+inline constexpr std::string_view kRegTremorB2 = "tremor_b2";
+inline constexpr std::string_view kRegTremorLastTs = "tremor_last_ts";    // BMv2: 48-bit microseconds
+inline constexpr std::string_view kRegTremorLastSec = "tremor_last_sec";  // Agilio: MAC clock seconds
+inline constexpr std::string_view kRegTremorLastNs = "tremor_last_ns";    // Agilio: MAC clock nanoseconds
+
 // Qualified names as each control plane spells them.
 // RTE (user_config.json, rtecli): "ingress::pose_correction_table".
 inline std::string rte_qualified(std::string_view control, std::string_view name) {

@@ -72,6 +72,32 @@ std::string join(const std::set<std::string>& names) {
   return out;
 }
 
+// The mustache spec's standalone rule, which kainjow applies only to sections it renders:
+// a line holding nothing but one section, inverted-section, end, partial or comment tag
+// (and blanks) leaves no trace, so a skipped {{#agilio}}...{{/agilio}} block does not
+// leave an empty line in the generated code.
+std::string strip_standalone_tags(const std::string& text) {
+  static const std::regex standalone(R"(^[ \t]*(\{\{[#^/>!][^{}]*\}\})[ \t]*$)");
+  std::string out;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    const bool has_newline = end != std::string::npos;
+    if (!has_newline) end = text.size();
+    std::string line = text.substr(pos, end - pos);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::smatch m;
+    if (std::regex_match(line, m, standalone)) {
+      out += m[1].str();
+    } else {
+      out.append(text, pos, end - pos);
+      if (has_newline) out += '\n';
+    }
+    pos = has_newline ? end + 1 : end;
+  }
+  return out;
+}
+
 // Partial tags in the default delimiters; used only for the cycle check before rendering.
 std::vector<std::string> partial_references(const std::string& text) {
   static const std::regex tag(R"(\{\{\s*>\s*([^\s}]+)\s*\}\})");
@@ -154,7 +180,7 @@ std::vector<std::string> TemplateSet::names() const {
 
 void TemplateSet::validate() const {
   for (const auto& [name, src] : sources_) {
-    mstch::mustache tmpl{src.text};
+    mstch::mustache tmpl{strip_standalone_tags(src.text)};
     if (!tmpl.is_valid()) {
       const std::string msg = fmt::format("{}: template does not parse: {}", src.origin, tmpl.error_message());
       if (src.user_supplied) throw InputError(msg);
@@ -194,7 +220,7 @@ std::string TemplateSet::render(std::string_view name, const TemplateData& data)
   bool any_user = false;
   std::map<std::string, mstch::data, std::less<>> partials;
   for (const auto& [n, s] : sources_) {
-    partials.emplace(n, mstch::data(s.text));
+    partials.emplace(n, mstch::data(strip_standalone_tags(s.text)));
     any_user = any_user || s.user_supplied;
   }
   auto fail = [&](const std::string& why) -> std::string {
@@ -203,7 +229,7 @@ std::string TemplateSet::render(std::string_view name, const TemplateData& data)
     throw RuntimeError(msg);
   };
 
-  mstch::mustache tmpl{src.text};
+  mstch::mustache tmpl{strip_standalone_tags(src.text)};
   if (!tmpl.is_valid()) return fail("template does not parse: " + tmpl.error_message());
   tmpl.set_custom_escape([](const std::string& s) { return s; });
   StrictContext context(&data, partials);

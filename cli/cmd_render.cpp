@@ -1,0 +1,48 @@
+// edgep4 render: P4_16 (+ MicroC) program and control-plane files for a task configuration.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <optional>
+
+#include "commands.h"
+#include "error.h"
+#include "render.h"
+
+namespace edgep4::cli {
+
+void add_render(CLI::App& app, Runner& run) {
+  auto* cmd = app.add_subcommand("render", "Render main.p4 (+ plugin.c), control-plane configs, edgep4.lua and "
+                                           "manifest.json for a task configuration");
+  struct Options {
+    std::string tasks, target, out, templates, export_dir;
+  };
+  auto opt = std::make_shared<Options>();
+  cmd->add_option("--tasks", opt->tasks, "task configuration (tasks.json, as simulate reads it)");
+  cmd->add_option("--target", opt->target, "agilio (Netronome, P4 + MicroC) or bmv2 (simple_switch, pure P4)");
+  cmd->add_option("--out", opt->out, "output directory (written as a whole; an existing one is replaced)");
+  cmd->add_option("--templates", opt->templates, "directory of templates replacing the embedded ones by file name");
+  cmd->add_option("--export-templates", opt->export_dir,
+                  "write the embedded templates into this new directory (to customise) and exit");
+  cmd->callback([opt, &run] {
+    run = [opt] {
+      if (!opt->export_dir.empty()) {
+        export_templates(opt->export_dir);
+        std::cout << fmt::format("edgep4 render: templates written to {}\n", opt->export_dir);
+        return 0;
+      }
+      if (opt->tasks.empty() || opt->target.empty() || opt->out.empty())
+        throw InputError("render: --tasks, --target and --out are required");
+      const auto target = parse_render_target(opt->target);
+      if (!target) throw InputError(fmt::format("--target: unknown target '{}' (expected agilio or bmv2)", opt->target));
+      RenderRequest request{opt->tasks, *target, std::nullopt};
+      if (!opt->templates.empty()) request.templates_dir = opt->templates;
+      const RenderedProgram program = render_program(request);
+      write_rendered_program(program, opt->out);
+      std::cout << fmt::format("edgep4 render: {} program for {} in {}/\n", opt->target, opt->tasks, opt->out);
+      for (const auto& [name, content] : program.files) std::cout << fmt::format("  {:<17} {:>7} bytes\n", name, content.size());
+      return 0;
+    };
+  });
+}
+
+}  // namespace edgep4::cli

@@ -1,0 +1,37 @@
+#pragma once
+// edgep4 render: a task configuration -> a complete program for one target (main.p4,
+// plugin.c for Agilio, the control-plane files, the Wireshark dissector, manifest.json),
+// rendered in memory first and then written as a whole.
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "render_program.h"
+#include "template_set.h"
+
+namespace edgep4 {
+
+struct RenderRequest {
+  std::filesystem::path tasks_file;
+  RenderTarget target = RenderTarget::bmv2;
+  std::optional<std::filesystem::path> templates_dir;  // --templates
+};
+
+struct RenderedProgram {
+  std::map<std::string, std::string> files;  // file name in the output directory -> content
+};
+
+// Loads and checks the inputs and renders every file; writes nothing. InputError for bad
+// input (names the file and field), RuntimeError for bugs in the embedded templates.
+RenderedProgram render_program(const RenderRequest& request);
+
+// Writes the files into `out_dir` through a temporary directory renamed into place: the
+// directory appears complete or not at all (an existing one is replaced only then).
+void write_rendered_program(const RenderedProgram& program, const std::filesystem::path& out_dir);
+
+// Writes the embedded templates and static P4 pieces into `dir` (created; must not exist)
+// for a user to customise and pass back with --templates.
+void export_templates(const std::filesystem::path& dir);
+
+}  // namespace edgep4
