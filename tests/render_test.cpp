@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rte_config.h"
 #include "sha256.h"
 #include "test_support.h"
 
@@ -198,6 +199,17 @@ TEST(Render, ConfigsCarryTheBindings) {
   EXPECT_EQ(rte["tables"]["ingress::route"]["rules"][0]["action"]["data"]["port"]["value"], "p1");
   EXPECT_EQ(rte["multicast"]["clone_session_100"]["ports"][0], "p1");
   EXPECT_TRUE(rte["tables"].contains("ingress::pose_correction_table"));
+}
+
+TEST(Render, UserConfigIsWhatDeployReadsBack) {
+  Workspace ws(fixture());
+  ASSERT_EQ(ws.render("agilio", "out").exit_code, 0);
+  const RteConfig config = load_rte_config(ws / "out" / "user_config.json");
+  std::set<std::string> tables;
+  for (const auto& t : config.tables) tables.insert(t.name);
+  EXPECT_EQ(tables, (std::set<std::string>{"ingress::pose_correction_table", "ingress::route", "ingress::task_binding",
+                                           "ingress::task_binding_port"}));
+  EXPECT_EQ(config.registers.size(), 8u);  // 6 tremor registers + the two halves of the Agilio clock
 }
 
 TEST(Render, ProgramFollowsTheGeometryAndPort) {
