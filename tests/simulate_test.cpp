@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "error.h"
 #include "frame.h"
 #include "pcap_io.h"
 #include "pose_table.h"
@@ -277,6 +278,58 @@ TEST(SimulateEndToEnd, ButtonPressesAreForwardedThroughTheFilter) {
   const auto csv = read_csv(out / "decisions.csv");
   EXPECT_EQ(csv[501][5], "buttons_changed");   // frame 501 is t = 0.5 s
   EXPECT_EQ(csv[1251][5], "buttons_changed");  // t = 1.25 s
+}
+
+TEST(SimulateEndToEnd, HeartbeatKeepsTheRobotFedWhileHolding) {
+  ScratchDir dir;
+  const auto in = dir / "hold.pcap";
+  ASSERT_EQ(run_edgep4({"synth", "operator", "--task", "hold", "--seconds", "2", "--jitter-us", "0", "-o",
+                        in.string()})
+                .exit_code,
+            0);
+  write_text(dir / "tasks.json", R"({"ports": {"operator": 0, "robot": 1}, "default_ingress_port": 0,
+      "bindings": [{"name": "tremor", "tid": 1, "task": "tremor_suppression", "threshold_mm": 0.5,
+                    "heartbeat_ms": 100}]})");
+  const auto out = dir / "out";
+  ASSERT_EQ(run_edgep4({"simulate", "--tasks", (dir / "tasks.json").string(), "--in", in.string(), "--out",
+                        out.string()})
+                .exit_code,
+            0);
+  const auto csv = read_csv(out / "decisions.csv");
+  // Without jitter frame k arrives at k ms: every forward restarts the 100 ms clock, so the
+  // gaps between forwarded frames are never longer than 100 frames.
+  std::uint64_t last = 0, heartbeats = 0;
+  for (std::size_t i = 1; i < csv.size(); ++i) {
+    if (csv[i][4] != "forward") continue;
+    EXPECT_LE(i - last, 100u) << i;
+    last = i;
+    heartbeats += csv[i][5] == "heartbeat";
+  }
+  EXPECT_GE(heartbeats, 15u);  // 2 s of holding still: mostly heartbeats
+  const auto robot = read_all(out / "port-1.pcap");
+  bool flagged = false;
+  for (const auto& f : robot) {
+    DecodedFrame d;
+    ASSERT_EQ(decode_edgep4_frame(f.bytes, DecodeOptions{}, d), FrameStatus::ok);
+    flagged |= (d.telemetry.flags & wire::kFlagForcedHeartbeat) != 0;
+  }
+  EXPECT_TRUE(flagged);
+}
+
+TEST(SimulateInputs, PortSuffixIsOnlyDigitsAfterTheLastColon) {
+  TaskConfig c;
+  c.default_ingress_port = 4;
+  EXPECT_EQ(parse_input_spec("a.pcap:1", c).port, 1);
+  EXPECT_EQ(parse_input_spec("a.pcap:1", c).file, "a.pcap");
+  EXPECT_EQ(parse_input_spec("dir:x/a.pcap", c).file, "dir:x/a.pcap");
+  EXPECT_EQ(parse_input_spec("dir:x/a.pcap", c).port, 4);
+  EXPECT_EQ(parse_input_spec("a:1:2", c).file, "a:1");
+  EXPECT_EQ(parse_input_spec("a:1:2", c).port, 2);
+  EXPECT_EQ(parse_input_spec("a.pcap:", c).file, "a.pcap:");
+  EXPECT_EQ(parse_input_spec("a.pcap:65535", c).port, 65535);
+  EXPECT_THROW(parse_input_spec("a.pcap:65536", c), InputError);
+  c.default_ingress_port.reset();
+  EXPECT_THROW(parse_input_spec("a.pcap", c), InputError);
 }
 
 // ------------------------------------------------------------------------------- bad input
