@@ -153,6 +153,48 @@ TEST_P(LuaDissector, DecodesLikeTheLibraryDecoder) {
 
 INSTANTIATE_TEST_SUITE_P(Geometries, LuaDissector, ::testing::Values(15u, 1u, 20u));
 
+// The dissector `edgep4 render` writes, on captures `edgep4 synth` made (a host's frames,
+// VLAN-tagged) and `edgep4 simulate` emitted (with telemetry, status bits, a clone).
+TEST(RenderedLuaDissector, DecodesSynthAndSimulateCapturesLikeTheLibrary) {
+  ScratchDir dir;
+  const auto tasks = edgep4::testing::source_path("examples/tasks-robot.json").string();
+  auto r = edgep4::testing::run_edgep4({"render", "--tasks", tasks, "--target", "bmv2", "--out", (dir / "out").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = edgep4::testing::run_edgep4({"synth", "grip", "--case", "tilted", "--seconds", "0.1", "--open-seconds", "0.02", "--tid", "2", "-o",
+                                   (dir / "grip.pcap").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = edgep4::testing::run_edgep4(
+      {"simulate", "--tasks", tasks, "--in", (dir / "grip.pcap").string(), "--out", (dir / "sim").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+
+  const auto names = dissector_fields(15);
+  DecodeOptions options;  // the example's defaults: UDP 18007, 15 cells
+  unsigned with_telemetry = 0, clones = 0, frames_seen = 0;
+  for (const char* capture : {"grip.pcap", "sim/port-0.pcap", "sim/port-1.pcap"}) {
+    std::string cmd = "tshark -X lua_script:" + shell_quote((dir / "out" / "edgep4.lua").string()) + " -r " +
+                      shell_quote((dir / capture).string()) + " -T fields -E separator=/s -E occurrence=f";
+    for (const auto& n : names) cmd += " -e " + n;
+    const auto t = run_shell(cmd);
+    ASSERT_EQ(t.exit_code, 0) << t.err;
+    std::istringstream lines(t.out);
+    PcapReader reader(dir / capture);
+    CapturedFrame frame;
+    std::string line;
+    while (reader.next(frame)) {
+      ASSERT_TRUE(std::getline(lines, line)) << capture;
+      DecodedFrame decoded;
+      ASSERT_EQ(decode_edgep4_frame(frame.bytes, options, decoded), FrameStatus::ok) << capture;
+      EXPECT_EQ(split(line, ' '), decoded_fields(decoded, 15)) << capture << " frame " << frames_seen;
+      with_telemetry += decoded.has_telemetry ? 1 : 0;
+      clones += decoded.has_telemetry && (decoded.telemetry.flags & wire::kFlagClone) ? 1 : 0;
+      ++frames_seen;
+    }
+  }
+  EXPECT_GT(frames_seen, 20u);
+  EXPECT_GT(with_telemetry, 10u);  // the simulated switch's output carries telemetry
+  EXPECT_GT(clones, 0u);           // and pose-correction clones with rewritten poses
+}
+
 TEST(LuaDissectorText, FieldListComesFromTheLayout) {
   const std::string lua = render_dissector(15, 18007);
   EXPECT_NE(lua.find("DissectorTable.get(\"udp.port\"):add(18007, edgep4)"), std::string::npos);

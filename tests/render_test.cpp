@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bmv2_cli.h"
 #include "rte_config.h"
 #include "sha256.h"
 #include "test_support.h"
@@ -210,6 +211,18 @@ TEST(Render, UserConfigIsWhatDeployReadsBack) {
   EXPECT_EQ(tables, (std::set<std::string>{"ingress::pose_correction_table", "ingress::route", "ingress::task_binding",
                                            "ingress::task_binding_port"}));
   EXPECT_EQ(config.registers.size(), 8u);  // 6 tremor registers + the two halves of the Agilio clock
+}
+
+TEST(Render, CommandsAreWhatDeployParses) {
+  Workspace ws(fixture());
+  ASSERT_EQ(ws.render("bmv2", "out").exit_code, 0);
+  const CliProgram program = parse_cli_program(slurp(ws / "out" / "commands.txt"), "commands.txt");
+  ASSERT_EQ(program.mirrors.size(), 1u);
+  EXPECT_EQ(program.mirrors[0].session, 100u);
+  EXPECT_EQ(program.mirrors[0].port, 1u);
+  EXPECT_EQ(program.tables(), (std::vector<std::string>{"ingress.pose_correction_table", "ingress.route",
+                                                        "ingress.task_binding", "ingress.task_binding_port"}));
+  EXPECT_EQ(program.defaults.size(), 3u);  // route, task_binding, pose_correction_table
 }
 
 TEST(Render, ProgramFollowsTheGeometryAndPort) {
