@@ -32,7 +32,7 @@ std::ostream& summary_stream(const std::optional<fs::path>& json) {
 // anywhere leaves neither a new JSON nor a changed geometry behind.
 class JsonOutput {
  public:
-  JsonOutput(const std::optional<fs::path>& path, const nlohmann::json& content)
+  JsonOutput(const std::optional<fs::path>& path, const nlohmann::ordered_json& content)
       : path_(path), text_(content.dump(2) + "\n") {
     if (path_ && *path_ != "-") {
       pending_ = std::make_unique<PendingFile>(*path_);
@@ -74,9 +74,7 @@ int run_fsr(const FsrOptions& o) {
   JsonOutput json(o.json, fsr_calibration_to_json(recording, result));
   if (o.update) {
     const unsigned before = geometry->fsr_threshold;
-    update_geometry_file(*o.update, [&](nlohmann::ordered_json& doc, const Geometry&) {
-      doc["fsr_threshold"] = *result.threshold;
-    });
+    update_geometry_file(*o.update, {{{"fsr_threshold"}, *result.threshold}});
     summary_stream(o.json) << fmt::format("Updated {}: fsr_threshold {} -> {}\n", o.update->string(), before,
                                           *result.threshold);
   }
@@ -130,9 +128,8 @@ int run_scale(const ScaleOptions& o) {
   JsonOutput json(o.json, scale_calibration_to_json(result));
   if (o.update) {
     const double before = geometry->scales.position_units_per_mm;
-    update_geometry_file(*o.update, [&](nlohmann::ordered_json& doc, const Geometry&) {
-      doc["scales"]["position_units_per_mm"] = result.chosen->position_units_per_mm;
-    });
+    update_geometry_file(*o.update,
+                         {{{"scales", "position_units_per_mm"}, json_number(result.chosen->position_units_per_mm)}});
     summary_stream(o.json) << fmt::format("Updated {}: scales.position_units_per_mm {:g} -> {:g}\n",
                                           o.update->string(), before, result.chosen->position_units_per_mm);
   }

@@ -299,19 +299,19 @@ std::string timing_line(const char* label, const FsrPhaseRecording& p) {
 
 double round3(double v) { return std::round(v * 1000.0) / 1000.0; }
 
-nlohmann::json stats_json(const LevelStats& s) {
+nlohmann::ordered_json stats_json(const LevelStats& s) {
   return {{"samples", s.samples}, {"mean", round3(s.mean)}, {"stddev", round3(s.stddev)}, {"min", s.min},
           {"max", s.max}};
 }
 
-nlohmann::json timing_json(const FsrPhaseRecording& p) {
+nlohmann::ordered_json timing_json(const FsrPhaseRecording& p) {
   return {{"file", p.source},
           {"samples", p.timing.samples},
           {"rate_hz", round3(p.timing.rate_hz)},
           {"duration_s", round3(p.timing.duration_s)}};
 }
 
-nlohmann::json band_json(const FsrBand& b) {
+nlohmann::ordered_json band_json(const FsrBand& b) {
   if (b.empty()) return nullptr;
   return {{"low", b.low}, {"high", b.high}};
 }
@@ -325,20 +325,21 @@ std::string fsr_calibration_summary(const FsrRecording& rec, const FsrCalibratio
   s += timing_line("released", rec.released);
   s += timing_line("gripped", rec.gripped);
   s += "\n";
-  s += "cell   released mean    sd  max   gripped mean    sd  min   own thr   margin below/above   status\n";
+  s += "cell   released mean    sd  max   gripped mean    sd  min   own thr   margin below/above       status\n";
   for (const auto& c : r.cells) {
     std::string margins = "-";
-    if (r.threshold)
-      margins = fmt::format("{:>4} / {:<4} ({:.0f}/{:.0f} sd)", static_cast<int>(*r.threshold) - static_cast<int>(c.released.max),
-                            static_cast<int>(c.gripped.min) - static_cast<int>(*r.threshold),
-                            (static_cast<double>(*r.threshold) - c.released.max) / c.released_noise,
-                            (static_cast<double>(c.gripped.min) - *r.threshold) / c.gripped_noise);
+    if (r.threshold) {
+      const int below = static_cast<int>(*r.threshold) - static_cast<int>(c.released.max);
+      const int above = static_cast<int>(c.gripped.min) - static_cast<int>(*r.threshold);
+      margins = fmt::format("{:>4} / {:<4} ({:.0f}/{:.0f} sd)", below, above, below / c.released_noise,
+                            above / c.gripped_noise);
+    }
     std::string status = cell_fault_name(c.fault);
     if (c.fault != CellFault::none) status += ": " + c.fault_detail;
     else if (c.overlaps) status = "overlap";
     else if (c.band.empty()) status = "margin too small";
     if (c.clips_in_grip) status += " (clips at full scale under grip)";
-    s += fmt::format("{:>4}   {:>13.1f} {:>5.1f} {:>4}   {:>12.1f} {:>5.1f} {:>4}   {:>7}   {:<20}   {}\n", c.cell,
+    s += fmt::format("{:>4}   {:>13.1f} {:>5.1f} {:>4}   {:>12.1f} {:>5.1f} {:>4}   {:>7}   {:<24} {}\n", c.cell,
                      c.released.mean, c.released.stddev, c.released.max, c.gripped.mean, c.gripped.stddev,
                      c.gripped.min, c.threshold ? fmt::format("{}", *c.threshold) : "-", margins, status);
   }
@@ -363,18 +364,18 @@ std::string fsr_calibration_summary(const FsrRecording& rec, const FsrCalibratio
   return s;
 }
 
-nlohmann::json fsr_calibration_to_json(const FsrRecording& rec, const FsrCalibration& r) {
+nlohmann::ordered_json fsr_calibration_to_json(const FsrRecording& rec, const FsrCalibration& r) {
   const auto& p = r.params;
-  nlohmann::json cells = nlohmann::json::array();
+  nlohmann::ordered_json cells = nlohmann::ordered_json::array();
   for (const auto& c : r.cells) {
-    nlohmann::json j = {{"cell", c.cell},
+    nlohmann::ordered_json j = {{"cell", c.cell},
                         {"released", stats_json(c.released)},
                         {"gripped", stats_json(c.gripped)},
                         {"status", cell_fault_name(c.fault)},
                         {"clips_in_grip", c.clips_in_grip},
                         {"overlaps", c.overlaps},
                         {"band", band_json(c.band)},
-                        {"threshold", c.threshold ? nlohmann::json(*c.threshold) : nlohmann::json(nullptr)}};
+                        {"threshold", c.threshold ? nlohmann::ordered_json(*c.threshold) : nlohmann::ordered_json(nullptr)}};
     if (c.fault != CellFault::none) j["fault"] = c.fault_detail;
     if (r.threshold) {
       j["margin_below"] = static_cast<int>(*r.threshold) - static_cast<int>(c.released.max);
@@ -382,7 +383,7 @@ nlohmann::json fsr_calibration_to_json(const FsrRecording& rec, const FsrCalibra
     }
     cells.push_back(std::move(j));
   }
-  nlohmann::json out = {
+  nlohmann::ordered_json out = {
       {"command", "calibrate fsr"},
       {"adc_bits", p.adc_bits},
       {"full_scale", p.full_scale()},
@@ -392,9 +393,9 @@ nlohmann::json fsr_calibration_to_json(const FsrRecording& rec, const FsrCalibra
       {"cell_count", rec.cells},
       {"cells", cells},
       {"faulty_cells", r.faulty_cells},
-      {"threshold", r.threshold ? nlohmann::json(*r.threshold) : nlohmann::json(nullptr)},
-      {"band", r.faulty_cells.size() == rec.cells ? nlohmann::json(nullptr) : band_json(r.band)},
-      {"per_cell_spread", r.per_cell_spread ? nlohmann::json(*r.per_cell_spread) : nlohmann::json(nullptr)},
+      {"threshold", r.threshold ? nlohmann::ordered_json(*r.threshold) : nlohmann::ordered_json(nullptr)},
+      {"band", r.faulty_cells.size() == rec.cells ? nlohmann::ordered_json(nullptr) : band_json(r.band)},
+      {"per_cell_spread", r.per_cell_spread ? nlohmann::ordered_json(*r.per_cell_spread) : nlohmann::ordered_json(nullptr)},
       {"per_cell_recommended", r.per_cell_recommended},
   };
   if (!r.refusal.empty()) out["refusal"] = r.refusal;

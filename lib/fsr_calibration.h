@@ -93,6 +93,6 @@ struct FsrCalibration {
 FsrCalibration calibrate_fsr(const FsrRecording& recording, const FsrCalibrationParams& params);
 
 std::string fsr_calibration_summary(const FsrRecording& recording, const FsrCalibration& result);
-nlohmann::json fsr_calibration_to_json(const FsrRecording& recording, const FsrCalibration& result);
+nlohmann::ordered_json fsr_calibration_to_json(const FsrRecording& recording, const FsrCalibration& result);
 
 }  // namespace edgep4

@@ -1,10 +1,12 @@
 #pragma once
-// Writing calibrated values back into a geometry file. Only the named keys change: every
-// other key, its value and the key order are kept, so hand-written files stay readable.
-// The result is validated with the geometry loader before it atomically replaces the
-// file; on any error the file is left exactly as it was.
+// Writing calibrated values back into a geometry file. Only the named members change:
+// the rest of the file is kept byte for byte (keys, order, spacing), so hand-written files
+// stay as their authors wrote them. The result is validated with the geometry loader
+// before it atomically replaces the file; on any error the file is left exactly as it was.
 #include <filesystem>
-#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -12,10 +14,19 @@
 
 namespace edgep4 {
 
-// `edit` receives the file's JSON (key order kept) and the geometry as currently loaded,
-// changes what it calibrates, and may throw InputError (for example a cell-count
-// mismatch). Returns the geometry as loaded from the new content.
-Geometry update_geometry_file(const std::filesystem::path& file,
-                              const std::function<void(nlohmann::ordered_json&, const Geometry&)>& edit);
+struct JsonEdit {
+  std::vector<std::string> path;  // member names from the top level, e.g. {"scales", "position_units_per_mm"}
+  nlohmann::json value;
+};
+
+// Applies `edits` to the JSON text: replaces the value text of each existing member and
+// inserts missing members (and missing enclosing objects). If the text cannot be edited
+// in place (duplicate keys, escaped key names), the document is re-serialised instead;
+// either way the result parses to the original document with the edits applied.
+std::string edit_json_text(std::string_view text, const std::vector<JsonEdit>& edits);
+
+// Edits a geometry file in place (atomically) and returns the geometry it now describes.
+// InputError when the file does not load before, or would not load after, the edit.
+Geometry update_geometry_file(const std::filesystem::path& file, const std::vector<JsonEdit>& edits);
 
 }  // namespace edgep4

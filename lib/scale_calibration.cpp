@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdint>
 
 #include "error.h"
 
@@ -106,6 +107,16 @@ ScaleCalibration calibrate_scale(const ScaleRequirements& req) {
   return out;
 }
 
+nlohmann::json json_number(double v) {
+  if (v == std::floor(v) && std::fabs(v) < 1e15) return static_cast<std::int64_t>(v);
+  return v;
+}
+
+nlohmann::json scales_snippet(const FixedPointScales& s) {
+  return {{"position_units_per_mm", json_number(s.position_units_per_mm)},
+          {"quaternion_units", json_number(s.quaternion_units)}};
+}
+
 std::string scale_calibration_summary(const ScaleCalibration& r) {
   std::string s = fmt::format(
       "Position scale: int16 must cover +-{} mm ({}) with steps of at most {} um ({})\n\n", mm(r.required_range_mm),
@@ -117,7 +128,8 @@ std::string scale_calibration_summary(const ScaleCalibration& r) {
   if (r.chosen) {
     s += fmt::format("Chosen: {:g} units per mm (range +-{} mm, resolution {} um)\n", r.chosen->position_units_per_mm,
                      mm(kInt16Max / r.chosen->position_units_per_mm), mm(1000.0 / r.chosen->position_units_per_mm));
-    s += fmt::format("Geometry snippet: \"scales\": {}\n", scales_to_json(*r.chosen).dump());
+    s += fmt::format("Geometry snippet: \"scales\": {{\"position_units_per_mm\": {}, \"quaternion_units\": {}}}\n",
+                     json_number(r.chosen->position_units_per_mm).dump(), json_number(r.chosen->quaternion_units).dump());
   } else {
     s += fmt::format("No scale proposed: {}\n", r.refusal);
     if (r.non_decimal_hint)
@@ -127,12 +139,12 @@ std::string scale_calibration_summary(const ScaleCalibration& r) {
   return s;
 }
 
-nlohmann::json scale_calibration_to_json(const ScaleCalibration& r) {
+nlohmann::ordered_json scale_calibration_to_json(const ScaleCalibration& r) {
   const auto& q = r.requirements;
-  nlohmann::json req = {{"workspace_mm", q.workspace_mm}, {"resolution_um", q.resolution_um}};
-  req["robot_reach_mm"] = q.robot_reach_mm ? nlohmann::json(*q.robot_reach_mm) : nlohmann::json(nullptr);
-  req["robot_resolution_um"] = q.robot_resolution_um ? nlohmann::json(*q.robot_resolution_um) : nlohmann::json(nullptr);
-  nlohmann::json candidates = nlohmann::json::array();
+  nlohmann::ordered_json req = {{"workspace_mm", q.workspace_mm}, {"resolution_um", q.resolution_um}};
+  req["robot_reach_mm"] = q.robot_reach_mm ? nlohmann::ordered_json(*q.robot_reach_mm) : nlohmann::ordered_json(nullptr);
+  req["robot_resolution_um"] = q.robot_resolution_um ? nlohmann::ordered_json(*q.robot_resolution_um) : nlohmann::ordered_json(nullptr);
+  nlohmann::ordered_json candidates = nlohmann::ordered_json::array();
   for (const auto& c : r.candidates)
     candidates.push_back({{"units_per_mm", c.units_per_mm},
                           {"range_mm", c.range_mm},
@@ -140,14 +152,14 @@ nlohmann::json scale_calibration_to_json(const ScaleCalibration& r) {
                           {"covers_range", c.covers_range},
                           {"fine_enough", c.fine_enough},
                           {"verdict", c.verdict}});
-  nlohmann::json out = {{"command", "calibrate scale"},
+  nlohmann::ordered_json out = {{"command", "calibrate scale"},
                         {"requirements", req},
                         {"required_range_mm", r.required_range_mm},
                         {"range_source", r.range_source},
                         {"required_resolution_um", r.required_resolution_um},
                         {"resolution_source", r.resolution_source},
                         {"candidates", candidates},
-                        {"scales", r.chosen ? scales_to_json(*r.chosen) : nlohmann::json(nullptr)}};
+                        {"scales", r.chosen ? nlohmann::ordered_json(scales_snippet(*r.chosen)) : nlohmann::ordered_json(nullptr)}};
   if (!r.refusal.empty()) out["refusal"] = r.refusal;
   if (r.non_decimal_hint) out["non_decimal_hint"] = *r.non_decimal_hint;
   return out;

@@ -48,7 +48,12 @@ struct ScaleCalibration {
 // Throws InputError for non-positive or non-finite requirements.
 ScaleCalibration calibrate_scale(const ScaleRequirements& requirements);
 
+// 100.0 as 100: multipliers are powers of ten and read better as integers in config files.
+nlohmann::json json_number(double v);
+// {"position_units_per_mm": ..., "quaternion_units": ...}, usable as a geometry's "scales".
+nlohmann::json scales_snippet(const FixedPointScales& s);
+
 std::string scale_calibration_summary(const ScaleCalibration& result);
-nlohmann::json scale_calibration_to_json(const ScaleCalibration& result);
+nlohmann::ordered_json scale_calibration_to_json(const ScaleCalibration& result);
 
 }  // namespace edgep4
