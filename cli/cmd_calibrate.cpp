@@ -16,6 +16,8 @@
 #include "geometry.h"
 #include "geometry_update.h"
 #include "scale_calibration.h"
+#include "tasks.h"
+#include "tremor_calibration.h"
 
 namespace edgep4::cli {
 
@@ -168,6 +170,99 @@ void add_scale(CLI::App& calibrate, Runner& run) {
   });
 }
 
+struct TremorOptions {
+  fs::path hold;
+  std::optional<fs::path> json;
+  std::optional<fs::path> tasks;
+  std::optional<std::string> binding;
+  std::optional<double> units_per_mm;
+  std::optional<std::uint16_t> udp_port;
+  std::optional<unsigned> fsr_cells;
+  std::optional<std::uint16_t> tid;
+  std::optional<std::uint32_t> heartbeat_ms;
+  TremorCalibrationParams params;
+};
+
+// The tremor binding whose rule options and task id apply: --binding, or the only one.
+const TaskBinding& tremor_binding(const TaskConfig& config, const std::optional<std::string>& name) {
+  if (name) {
+    const TaskBinding* b = config.find_binding(*name);
+    if (!b) throw InputError(fmt::format("{}: no binding named '{}'", config.source, *name));
+    if (b->kind != wire::TaskKind::tremor_suppression)
+      throw InputError(fmt::format("{}: binding '{}' is not a tremor_suppression task", config.source, *name));
+    return *b;
+  }
+  const TaskBinding* found = nullptr;
+  for (const auto& b : config.bindings) {
+    if (b.kind != wire::TaskKind::tremor_suppression) continue;
+    if (found)
+      throw InputError(fmt::format("{}: several tremor_suppression bindings ('{}', '{}'); choose one with --binding",
+                                   config.source, found->name, b.name));
+    found = &b;
+  }
+  if (!found) throw InputError(fmt::format("{}: no tremor_suppression binding", config.source));
+  return *found;
+}
+
+int run_tremor(const TremorOptions& o) {
+  HoldInputOptions input;
+  TremorCalibrationParams params = o.params;
+  if (o.tasks) {
+    const TaskConfig config = load_tasks(*o.tasks);
+    const TaskBinding& b = tremor_binding(config, o.binding);
+    input.scales = config.scales;
+    input.udp_port = config.udp_port;
+    input.fsr_cells = config.fsr_cells;
+    input.task_id = b.task_id;
+    params.rule = b.tremor;
+  } else if (o.binding) {
+    throw InputError("option --binding needs --tasks");
+  }
+  if (o.units_per_mm) input.scales.position_units_per_mm = *o.units_per_mm;
+  if (o.udp_port) input.udp_port = *o.udp_port;
+  if (o.fsr_cells) input.fsr_cells = *o.fsr_cells;
+  if (o.tid) input.task_id = wire::task_id_of(*o.tid);
+  if (o.heartbeat_ms) params.rule.heartbeat_ms = *o.heartbeat_ms;
+
+  const HoldRecording recording = load_hold_recording(o.hold, input);
+  const TremorCalibration result = calibrate_tremor(recording, params);
+  summary_stream(o.json) << tremor_calibration_summary(recording, result);
+  JsonOutput json(o.json, tremor_calibration_to_json(recording, result));
+  json.commit();
+  return 0;
+}
+
+void add_tremor(CLI::App& calibrate, Runner& run) {
+  auto o = std::make_shared<TremorOptions>();
+  auto* cmd = calibrate.add_subcommand("tremor", "tremor-suppression threshold from a hold-still recording");
+  cmd->add_option("--hold", o->hold, "pcap from the operator side, or CSV with a time column and x_mm,y_mm,z_mm")
+      ->required();
+  cmd->add_option("--json", o->json, "write the numbers as JSON (- for stdout)");
+  cmd->add_option("--tasks", o->tasks,
+                  "tasks file: scales, UDP port, FSR cells, and the tremor binding's task id and rule options");
+  cmd->add_option("--binding", o->binding, "tremor_suppression binding in --tasks (default: the only one)");
+  cmd->add_option("--position-units-per-mm", o->units_per_mm, "fixed-point position scale (default 100)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--udp-port", o->udp_port, "pcap: UDP destination port of EdgeP4 frames (default 18007)");
+  cmd->add_option("--fsr-cells", o->fsr_cells, "pcap: FSR cells in the header (default 15)")
+      ->check(CLI::Range(1u, wire::kMaxFsrCells));
+  cmd->add_option("--tid", o->tid, "pcap: only frames of this task id");
+  cmd->add_option("--heartbeat-ms", o->heartbeat_ms, "heartbeat of the tremor rule when simulating candidates (0 = off)")
+      ->check(CLI::Range(0u, 60000u));
+  cmd->add_option("--quantile", o->params.quantile, "quantile of the per-sample L1 excursion the threshold doubles")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 1.0));
+  cmd->add_option("--detrend-window-s", o->params.detrend_window_s,
+                  "moving-average window that defines the voluntary component")
+      ->capture_default_str()
+      ->check(CLI::Range(0.05, 10.0));
+  cmd->add_option("--candidates", o->params.candidates_mm, "candidate thresholds in mm (comma-separated)")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
+  cmd->callback([o, &run] { run = [o] { return run_tremor(*o); }; });
+}
+
 }  // namespace
 
 void add_calibrate(CLI::App& app, Runner& run) {
@@ -175,6 +270,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
   calibrate->require_subcommand(1);
   add_fsr(*calibrate, run);
   add_scale(*calibrate, run);
+  add_tremor(*calibrate, run);
 }
 
 }  // namespace edgep4::cli

@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
+#include <cstdint>
+#include <optional>
 #include <numeric>
 #include <stdexcept>
 #include <utility>
@@ -14,8 +17,12 @@
 namespace edgep4 {
 
 namespace {
-constexpr std::array<std::pair<const char*, double>, 5> kTimeColumns{{
-    {"time", 1.0}, {"time_s", 1.0}, {"time_ms", 1e-3}, {"time_us", 1e-6}, {"time_ns", 1e-9}}};
+constexpr std::array<std::pair<const char*, double>, 6> kTimeColumns{{{"time", 1.0},
+                                                                    {"time_s", 1.0},
+                                                                    {"time_ms", 1e-3},
+                                                                    {"time_us", 1e-6},
+                                                                    {"time_ns", 1e-9},
+                                                                    {"timestamp_ns", 1e-9}}};  // synth --csv
 }  // namespace
 
 TimeColumn find_time_column(const CsvTable& table) {
@@ -32,7 +39,7 @@ TimeColumn find_time_column(const CsvTable& table) {
                                  table.header_line(), fmt::join(found, ", ")));
   if (found.empty())
     throw InputError(fmt::format(
-        "{}: line {}: missing time column (one of time, time_s, time_ms, time_us, time_ns; columns: {})",
+        "{}: line {}: missing time column (one of time, time_s, time_ms, time_us, time_ns, timestamp_ns; columns: {})",
         table.source(), table.header_line(), fmt::join(table.header(), ", ")));
   return result;
 }
@@ -53,10 +60,23 @@ std::vector<double> read_times_seconds(const CsvTable& table, const TimeColumn& 
     throw InputError(fmt::format("{}: {} sample{}; the sample rate needs at least 2", where, rows.size(),
                                  rows.size() == 1 ? "" : "s"));
   }
+  // Epoch nanoseconds (1.7e18) lose 256 ns to a double's 53 bits; integer times are
+  // therefore taken relative to the first one before they are scaled.
+  auto as_integer = [&](std::size_t row) -> std::optional<std::int64_t> {
+    const std::string& text = table.text(row, time.column);
+    std::int64_t v = 0;
+    const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (r.ec != std::errc() || r.ptr != text.data() + text.size()) return std::nullopt;
+    return v;
+  };
+  const auto origin = as_integer(rows.front());
   std::vector<double> out;
   out.reserve(rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {
-    const double t = table.number(rows[i], time.column) * time.seconds_per_unit;
+    const auto integer = origin ? as_integer(rows[i]) : std::nullopt;
+    const double t = integer ? static_cast<double>(*integer - *origin) * time.seconds_per_unit
+                             : (table.number(rows[i], time.column) - (origin ? static_cast<double>(*origin) : 0.0)) *
+                                   time.seconds_per_unit;
     if (i > 0 && !(t > out.back())) {
       table.fail(rows[i], time.column,
                  fmt::format("time {} is not after the previous sample's {} (line {}); times must increase "

@@ -12,14 +12,14 @@
 namespace edgep4 {
 
 // The time column of a CSV recording. Its name carries the unit: "time" or "time_s"
-// (seconds), "time_ms", "time_us", "time_ns".
+// (seconds), "time_ms", "time_us", "time_ns", "timestamp_ns" (what synth --csv writes).
 struct TimeColumn {
   std::size_t column = 0;
   double seconds_per_unit = 1.0;
 };
 TimeColumn find_time_column(const CsvTable& table);  // InputError when none or several
 
-// The times of `rows` (default: all rows) in seconds. They must increase strictly and
+// The times of `rows` (default: all rows) in seconds from the first of them. They must increase strictly and
 // there must be at least two, otherwise no rate can be inferred: InputError naming file,
 // line and column.
 std::vector<double> read_times_seconds(const CsvTable& table, const TimeColumn& time);

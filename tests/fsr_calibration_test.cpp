@@ -232,7 +232,7 @@ TEST(FsrCalibration, BadInputsNameFileLineAndColumn) {
             "samples.csv: line 1: missing column 'phase' (released/gripped); or give the gripped recording as a "
             "second file with --gripped");
   EXPECT_EQ(load_error("phase,f0\n"), "samples.csv: line 1: missing time column (one of time, time_s, time_ms, "
-                                      "time_us, time_ns; columns: phase, f0)");
+                                      "time_us, time_ns, timestamp_ns; columns: phase, f0)");
   EXPECT_EQ(load_error("time,phase\n"), "samples.csv: line 1: no FSR columns (expected f0, f1, ... f(N-1); columns: time, phase)");
   EXPECT_EQ(load_error("time,f0,f2,phase\n"),
             "samples.csv: line 1: missing column 'f1' (FSR columns must run f0 ... f(N-1) without gaps)");
