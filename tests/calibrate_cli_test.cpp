@@ -58,6 +58,19 @@ TEST_F(CalibrateCli, FsrProposesUpdatesAndWritesJson) {
   EXPECT_EQ(run_edgep4({"gen-table", "--geometry", geometry_.string(), "-o", path("table.json")}).exit_code, 0);
 }
 
+TEST_F(CalibrateCli, ExampleRecordingGivesTheDocumentedThreshold) {
+  // docs/calibrate.md and the README quote this run: the highest released max is 39 and the
+  // lowest gripped min 514 (both cell 3), so the midpoint is 276.
+  const auto r = run_edgep4({"calibrate", "fsr", "--samples", testing::source_path("examples/fsr-calibration.csv").string(),
+                             "--json", "-"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["cells"][3]["released"]["max"], 39);
+  EXPECT_EQ(j["cells"][3]["gripped"]["min"], 514);
+  EXPECT_EQ(j["threshold"], (39 + 514) / 2);
+  EXPECT_TRUE(j["faulty_cells"].empty());
+}
+
 TEST_F(CalibrateCli, FsrJsonToStdoutMovesTheSummaryToStderr) {
   const auto r = run_edgep4({"calibrate", "fsr", "--samples", paper_like_samples(), "--json", "-"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
