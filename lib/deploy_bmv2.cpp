@@ -92,7 +92,7 @@ std::vector<std::string> verify_bmv2(Cli& cli, const std::string& step, const Cl
   for (const auto& m : program.mirrors) reads.push_back(fmt::format("mirroring_get {}", m.session));
   for (const auto& r : program.registers) reads.push_back(fmt::format("register_read {} {}", r.name, r.index));
   if (reads.empty()) return {};
-  const auto parts = cli.run(step, numbered(reads), "(read-back commands)", "read-back");
+  const auto parts = cli.run(step, numbered(reads), "", "read-back");
   if (!executes) return {};
   std::vector<std::string> diffs;
   std::size_t i = 0;
@@ -117,8 +117,7 @@ std::vector<std::string> verify_bmv2(Cli& cli, const std::string& step, const Cl
 }
 
 void swap_program(Cli& cli, const std::string& step, const fs::path& json) {
-  cli.run(step, numbered({"load_new_config_file " + json.string(), "swap_configs"}), "(load_new_config_file, swap_configs)",
-          "program swap");
+  cli.run(step, numbered({"load_new_config_file " + json.string(), "swap_configs"}), "", "program swap");
 }
 
 }  // namespace

@@ -125,7 +125,13 @@ std::string format_command(const std::vector<std::string>& argv, const std::stri
 }
 
 std::string format_request(const ProcessRequest& request) {
-  const std::string line = format_command(request.argv, request.stdin_label);
+  std::string line = format_command(request.argv, request.stdin_label);
+  // Unnamed stdin is shown as a here-document: the transcript stays a runnable script.
+  if (request.stdin_label.empty() && request.stdin_data && !request.stdin_data->empty()) {
+    line += " <<'EOF'\n" + *request.stdin_data;
+    if (line.back() != '\n') line += '\n';
+    line += "EOF";
+  }
   if (request.cwd.empty()) return line;
   std::string out = "$ cd ";
   out += quote(request.cwd.string());

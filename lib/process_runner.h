@@ -17,7 +17,7 @@ namespace edgep4 {
 struct ProcessRequest {
   std::vector<std::string> argv;          // argv[0] is a path or a name looked up on PATH
   std::optional<std::string> stdin_data;  // fed to the child's stdin, then closed
-  std::string stdin_label;                // how a transcript shows stdin ("commands.txt")
+  std::string stdin_label;                // how a transcript shows stdin ("< commands.txt"); empty: a here-doc
   std::filesystem::path cwd;              // empty: edgep4's working directory
   std::chrono::milliseconds timeout{std::chrono::minutes(10)};
 };

@@ -186,7 +186,8 @@ TEST_F(Bmv2Deploy, DryRunPrintsTheStartAndAllCliSessionsAndRunsNothing) {
   const auto start = r.out.find("simple_switch --thrift-port " + std::to_string(port) + " -i 0@veth0 -i 1@veth1");
   const auto load = r.out.find("simple_switch_CLI --thrift-ip 127.0.0.1 --thrift-port " + std::to_string(port) + " < " +
                                slot().string() + "/pending/rendered/commands.txt");
-  const auto verify = r.out.find("< '(read-back commands)'");
+  const auto verify = r.out.find(" <<'EOF'\ntable_dump ingress.pose_correction_table\ntable_dump ingress.tid_table\n"
+                                 "mirroring_get 5\nregister_read old_x 0\nEOF\n");
   ASSERT_NE(build, std::string::npos) << r.out;
   ASSERT_NE(start, std::string::npos) << r.out;
   ASSERT_NE(load, std::string::npos) << r.out;
