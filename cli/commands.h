@@ -14,6 +14,7 @@ void add_gen_table(CLI::App& app, Runner& run);
 void add_simulate(CLI::App& app, Runner& run);
 void add_synth(CLI::App& app, Runner& run);
 void add_deploy(CLI::App& app, Runner& run);
+void add_task(CLI::App& app, Runner& run);
 void add_render(CLI::App& app, Runner& run);
 void add_calibrate(CLI::App& app, Runner& run);
 

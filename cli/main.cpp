@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   edgep4::cli::add_simulate(app, run);
   edgep4::cli::add_synth(app, run);
   edgep4::cli::add_deploy(app, run);
+  edgep4::cli::add_task(app, run);
   edgep4::cli::add_render(app, run);
   edgep4::cli::add_calibrate(app, run);
 

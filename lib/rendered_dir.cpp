@@ -4,6 +4,7 @@
 
 #include "error.h"
 #include "json_input.h"
+#include "sha256.h"
 
 namespace edgep4 {
 namespace fs = std::filesystem;
@@ -43,11 +44,18 @@ RenderedDir check_rendered_dir(const fs::path& dir_in, DeployTarget target) {
   // Every file the manifest lists must still be there: a partly copied directory is not a design.
   if (auto files = root.find("files")) {
     for (const auto& f : files->items()) {
-      const std::string name = f.raw().is_object() ? f.at("path").as_string() : f.as_string();
+      // render writes {"file", "bytes", "sha256"}; a plain name is accepted too.
+      const std::string name = !f.raw().is_object() ? f.as_string()
+                               : f.has("file")      ? f.at("file").as_string()
+                                                    : f.at("path").as_string();
       if (name.empty() || fs::path(name).is_absolute() || name.find("..") != std::string::npos)
         f.fail("expected a relative file name inside the rendered directory");
       if (!fs::exists(dir / name, ec))
         f.fail(fmt::format("listed in the manifest but missing from {}", dir_in.string()));
+      if (f.raw().is_object() && f.has("sha256") &&
+          sha256_hex(read_text_file(dir / name)) != f.at("sha256").as_string())
+        f.fail(fmt::format("{} was changed after render (its SHA-256 differs from the manifest's); render again",
+                           (dir / name).string()));
     }
   }
   return RenderedDir{dir, target, doc.raw()};

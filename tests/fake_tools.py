@@ -190,14 +190,14 @@ def rtecli():
             sys.exit(1)
         t = st["tables"][table]
         if verb == "list-rules":
-            lie = corrupt() and any(r.get("action", {}).get("data") for r in t["rules"])
+            lie = corrupt()
             out = []
             for i, r in enumerate(t["rules"]):
                 data = json.loads(json.dumps(r.get("action", {})))
-                if lie and data.get("data"):
+                numeric = [k for k in sorted(data.get("data", {})) if str(data["data"][k]["value"]).lstrip("-").isdigit()]
+                if lie and numeric:
                     lie = False
-                    key = sorted(data["data"])[0]
-                    data["data"][key]["value"] = str(int(str(data["data"][key]["value"]), 0) + 1)
+                    data["data"][numeric[0]]["value"] = str(int(str(data["data"][numeric[0]]["value"]), 0) + 1)
                 e = {"rule_name": r["name"], "default_rule": False, "match": json.dumps(r.get("match", {})),
                      "actions": json.dumps(data), "priority": r.get("priority", -1)}
                 out.append(e)
@@ -375,6 +375,9 @@ def simple_switch_CLI():
             out.append(prompt)
         elif cmd == "register_write":
             st.setdefault("registers", {}).setdefault(rest[0], {})[rest[1]] = cli_value(rest[2])
+            out.append(prompt)
+        elif cmd == "register_reset":
+            st.setdefault("registers", {})[rest[0]] = {}
             out.append(prompt)
         elif cmd == "register_read":
             value = st.get("registers", {}).get(rest[0], {}).get(rest[1], 0)

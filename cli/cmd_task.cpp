@@ -1,0 +1,54 @@
+// edgep4 task: change the tasks of a deployed switch without reprogramming it.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "deploy_state.h"
+#include "error.h"
+#include "task.h"
+
+namespace edgep4::cli {
+
+namespace {
+struct TaskArgs {
+  std::string target;
+  std::string tasks;
+  std::string rte;
+  std::string state_dir;
+  std::string sdk = kDefaultSdk;
+  bool dry_run = false;
+};
+}  // namespace
+
+void add_task(CLI::App& app, Runner& run) {
+  auto args = std::make_shared<TaskArgs>();
+  auto* cmd = app.add_subcommand("task", "Apply a changed tasks file to a deployed switch with rule edits only (no reprogramming)");
+  cmd->add_option("--target", args->target, "agilio or bmv2")->required();
+  cmd->add_option("--tasks", args->tasks, "the new tasks file (same schema as render/simulate)")->required();
+  cmd->add_option("--rte", args->rte,
+                  "agilio: RTE HOST:PORT (default 127.0.0.1:20206); bmv2: Thrift HOST:PORT (default 127.0.0.1:9090)");
+  cmd->add_flag("--dry-run", args->dry_run, "print the changes and every command, execute nothing");
+  cmd->add_option("--state-dir", args->state_dir, "where deploy recorded the switch (default as for deploy)");
+  cmd->add_option("--sdk", args->sdk, "agilio: Netronome SDK directory (rtecli in SDK/p4/bin or SDK/bin)")->capture_default_str();
+  cmd->callback([args, &run] {
+    run = [args]() -> int {
+      TaskOptions o;
+      o.target = parse_target(args->target, "--target");
+      o.tasks_file = args->tasks;
+      const std::uint16_t default_port = o.target == DeployTarget::agilio ? kRteDefaultPort : kBmv2DefaultThriftPort;
+      o.endpoint = parse_endpoint(args->rte.empty() ? "127.0.0.1" : args->rte, default_port, "--rte");
+      o.state_root = args->state_dir.empty() ? default_state_root() : std::filesystem::path(args->state_dir);
+      o.sdk = args->sdk;
+      o.dry_run = args->dry_run;
+      SystemProcessRunner system;
+      EchoingProcessRunner echoing(system, std::cout);
+      DryRunProcessRunner dry(std::cout);
+      run_task(o, o.dry_run ? static_cast<ProcessRunner&>(dry) : echoing, std::cout);
+      return 0;
+    };
+  });
+}
+
+}  // namespace edgep4::cli

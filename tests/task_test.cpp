@@ -1,0 +1,175 @@
+// edgep4 task end to end: render a design with the real render library, deploy it to the
+// fake RTE / fake BMv2, then change the tasks file and check that only the minimal rule
+// changes run, that they are verified, undone on failure, and refused when the program
+// itself would have to change.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include "deploy_fakes.h"
+
+namespace edgep4::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+nlohmann::json operator_tasks() { return nlohmann::json::parse(slurp(source_path("examples/tasks-operator.json"))); }
+
+class AgilioTask : public ::testing::Test {
+ protected:
+  FakeToolchain fakes;
+  LoopbackListener rte;
+  ScratchDir work;
+
+  void SetUp() override {
+    write_text(work / "tasks.json", operator_tasks().dump(2));
+    const auto r = run_edgep4({"render", "--tasks", (work / "tasks.json").string(), "--target", "agilio", "--out",
+                               (work / "rendered").string()});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto d = fakes.run({"deploy", "--target", "agilio", "--dir", (work / "rendered").string(), "--rte", rte.endpoint(),
+                              "--state-dir", fakes.deploy_state().string(), "--sdk", fakes.sdk().string()});
+    ASSERT_EQ(d.exit_code, 0) << d.err << d.out;
+    fakes.clear_log();
+  }
+
+  CommandResult task(const nlohmann::json& tasks, bool dry = false) {
+    write_text(work / "new-tasks.json", tasks.dump(2));
+    std::vector<std::string> a = {"task", "--target", "agilio", "--tasks", (work / "new-tasks.json").string(), "--rte",
+                                  rte.endpoint(), "--state-dir", fakes.deploy_state().string(), "--sdk", fakes.sdk().string()};
+    if (dry) a.push_back("--dry-run");
+    return fakes.run(a);
+  }
+
+  // rtecli calls that change the card (everything but reads), as "verb rule".
+  std::vector<std::string> mutations() const {
+    std::vector<std::string> out;
+    for (const auto& c : fakes.calls()) {
+      const auto& a = c.argv;
+      for (const std::string verb : {"add", "edit", "delete", "design-load", "design-unload", "config-reload"}) {
+        const auto v = std::find(a.begin(), a.end(), verb);
+        if (v == a.end()) continue;
+        const auto r = std::find(v, a.end(), "-r");
+        out.push_back(r != a.end() && r + 1 != a.end() ? verb + " " + *(r + 1) : verb);
+        break;
+      }
+    }
+    return out;
+  }
+
+  nlohmann::json tremor_rule() const {
+    const auto tables = fakes.rte(rte.port())["tables"];
+    for (auto t = tables.begin(); t != tables.end(); ++t)
+      for (const auto& r : t.value()["rules"])
+        if (r["action"]["type"].get<std::string>().find("bind_tremor") != std::string::npos) return r;
+    return nlohmann::json();
+  }
+};
+
+TEST_F(AgilioTask, ThresholdChangeIsOneRuleEditVerifiedAndRecorded) {
+  const auto before = tremor_rule();
+  ASSERT_FALSE(before.is_null());
+  auto t = operator_tasks();
+  t["bindings"][0]["threshold_mm"] = 1.0;
+  const auto r = task(t);
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_EQ(mutations(), (std::vector<std::string>{"edit tremor"}));
+  EXPECT_NE(r.out.find("ok: 1 change applied and verified"), std::string::npos) << r.out;
+  const auto after = tremor_rule();
+  EXPECT_NE(after["action"], before["action"]);
+  EXPECT_NE(after["action"].dump().find("\"100\""), std::string::npos) << after.dump();  // 1.0 mm = 100 units
+  // The record follows: the same file again needs nothing.
+  fakes.clear_log();
+  const auto again = task(t);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.out.find("the switch already runs this configuration"), std::string::npos);
+  EXPECT_TRUE(fakes.calls().empty());
+}
+
+TEST_F(AgilioTask, FailureHalfwayUndoesTheAppliedChanges) {
+  auto t = operator_tasks();
+  t["bindings"][0]["threshold_mm"] = 1.0;
+  t["bindings"][1]["tid"] = 3;  // rebind the feedback task: a second rule edit
+  fakes.set("FAKE_FAIL", "rtecli:edit#2");
+  const auto before = fakes.rte(rte.port())["tables"];
+  const auto r = task(t);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("step 'apply' failed: rtecli exited with code 1"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("rolled back: 1 change undone; the switch runs the recorded configuration again (verified)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(fakes.rte(rte.port())["tables"], before);
+}
+
+TEST_F(AgilioTask, DryRunListsTheChangesAndRunsNothing) {
+  auto t = operator_tasks();
+  t["bindings"][0]["threshold_mm"] = 1.0;
+  const auto r = task(t, true);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("#   edit ingress::"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" tables edit -t ingress::"), std::string::npos) << r.out;
+  EXPECT_TRUE(fakes.calls().empty());
+}
+
+TEST_F(AgilioTask, AChangeThatNeedsAnotherProgramIsRefusedBeforeAnythingRuns) {
+  auto t = operator_tasks();
+  t["udp_port"] = 18010;  // the parser's UDP port is compiled into main.p4
+  const auto r = task(t);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("needs a different main.p4 than the one running on " + rte.endpoint()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("run edgep4 render and edgep4 deploy instead. Nothing was changed."), std::string::npos) << r.err;
+  EXPECT_TRUE(fakes.calls().empty());
+}
+
+TEST_F(AgilioTask, BadTasksFileAndUnknownSwitchAreInputErrors) {
+  auto t = operator_tasks();
+  t["bindings"][0]["task"] = "juggling";
+  auto r = task(t);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("new-tasks.json"), std::string::npos) << r.err;
+  r = fakes.run({"task", "--target", "agilio", "--tasks", source_path("examples/tasks-operator.json").string(), "--rte",
+                 "127.0.0.1:1", "--state-dir", fakes.deploy_state().string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no deployment recorded for the agilio switch at 127.0.0.1:1"), std::string::npos) << r.err;
+  EXPECT_TRUE(fakes.calls().empty());
+}
+
+TEST_F(AgilioTask, ASwitchThatDriftedFromTheRecordIsNotTouched) {
+  auto t = operator_tasks();
+  t["bindings"][0]["threshold_mm"] = 1.0;
+  fakes.set("FAKE_CORRUPT", "1");
+  const auto r = task(t);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("the switch no longer matches the recorded deployment"), std::string::npos) << r.err;
+  EXPECT_TRUE(mutations().empty());
+}
+
+TEST(Bmv2Task, ThresholdChangeIsOneTableModifyByHandle) {
+  FakeToolchain fakes;
+  ScratchDir work;
+  const int port = unused_loopback_port();
+  write_text(work / "tasks.json", operator_tasks().dump(2));
+  ASSERT_EQ(run_edgep4({"render", "--tasks", (work / "tasks.json").string(), "--target", "bmv2", "--out",
+                        (work / "rendered").string()}).exit_code, 0);
+  const std::string ep = "127.0.0.1:" + std::to_string(port);
+  const auto d = fakes.run({"deploy", "--target", "bmv2", "--dir", (work / "rendered").string(), "--rte", ep, "-i",
+                            "0@veth0", "--state-dir", fakes.deploy_state().string()});
+  const auto record = fakes.deploy_state() / "bmv2" / ("127.0.0.1_" + std::to_string(port)) / "current" / "deployment.json";
+  ASSERT_EQ(d.exit_code, 0) << d.err << d.out;
+  const int pid = nlohmann::json::parse(slurp(record)).value("bmv2_pid", 0);
+  fakes.clear_log();
+  auto t = operator_tasks();
+  t["bindings"][0]["threshold_mm"] = 1.0;
+  write_text(work / "new.json", t.dump(2));
+  const auto r = fakes.run({"task", "--target", "bmv2", "--tasks", (work / "new.json").string(), "--rte", ep,
+                            "--state-dir", fakes.deploy_state().string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+  const auto calls = fakes.calls();
+  ASSERT_EQ(calls.size(), 3u);  // read (dump), apply, verify (dump)
+  EXPECT_EQ(calls[1].stdin_text.rfind("table_modify ingress.task_binding_port ingress.bind_tremor ", 0), 0u)
+      << calls[1].stdin_text;
+  EXPECT_EQ(std::count(calls[1].stdin_text.begin(), calls[1].stdin_text.end(), '\n'), 1);
+  EXPECT_NE(calls[1].stdin_text.find(" 100 "), std::string::npos) << calls[1].stdin_text;
+  if (pid > 0) ::kill(pid, SIGTERM);
+}
+
+}  // namespace
+}  // namespace edgep4::testing
