@@ -64,7 +64,8 @@ std::string slot_name(const Endpoint& e) {
 }  // namespace
 
 SwitchState::SwitchState(fs::path root, DeployTarget target, const Endpoint& endpoint)
-    : dir_(std::move(root) / target_name(target) / slot_name(endpoint)) {}
+    // Absolute: tools run with the slot as working directory and get these paths as arguments.
+    : dir_(std::filesystem::absolute(root).lexically_normal() / target_name(target) / slot_name(endpoint)) {}
 
 SwitchState::~SwitchState() {
   if (lock_fd_ >= 0) ::close(lock_fd_);
