@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   edgep4::cli::add_task(app, run);
   edgep4::cli::add_render(app, run);
   edgep4::cli::add_calibrate(app, run);
+  edgep4::cli::add_analyze(app, run);
 
   try {
     app.parse(argc, argv);

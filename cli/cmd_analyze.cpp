@@ -1,0 +1,110 @@
+// edgep4 analyze: telemetry captures -> latency and traffic reports. The work is in
+// lib/analyzer.* (one pass, fixed memory) and lib/analysis_*.cpp (the printers).
+#include <fmt/format.h>
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "analysis_output.h"
+#include "analyze_config.h"
+#include "analyzer.h"
+#include "atomic_output.h"
+#include "commands.h"
+#include "error.h"
+#include "pcap_io.h"
+
+namespace edgep4::cli {
+
+namespace {
+
+struct AnalyzeOptions {
+  std::string config;
+  std::string json;
+  std::string csv;
+  std::string html;
+  std::string before;
+  bool quiet = false;
+  std::vector<std::string> captures;
+};
+
+// Progress lines on stderr at most once a second, plus one line per finished capture.
+class ProgressPrinter {
+ public:
+  void operator()(const Progress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    const double mb = static_cast<double>(p.bytes) / 1e6;
+    if (p.done) {
+      std::cerr << fmt::format("analyze: {}: {} frames, {:.1f} MB\n", *p.capture, p.frames, mb);
+      return;
+    }
+    if (now - last_ < std::chrono::seconds(1)) return;
+    last_ = now;
+    std::cerr << fmt::format("analyze: {}: {} frames, {:.1f} of {:.1f} MB ...\n", *p.capture, p.frames, mb,
+                             static_cast<double>(p.file_size) / 1e6);
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+int run_analyze(const AnalyzeOptions& o) {
+  AnalyzeConfig config = o.config.empty() ? AnalyzeConfig{} : load_analyze_config(o.config);
+  if (!o.before.empty() && o.captures.size() != 1)
+    throw InputError(fmt::format("--before {}: pairs with exactly one CAPTURE (the capture after suppression), got {}",
+                                 o.before, o.captures.size()));
+  const bool stdout_taken = o.json == "-" || o.csv == "-" || o.html == "-";
+  if ((o.json == "-") + (o.csv == "-") + (o.html == "-") > 1)
+    throw InputError("only one of --json, --csv and --html can write to stdout ('-')");
+
+  // Open everything first: a missing or damaged file is reported before any work is done.
+  std::vector<std::unique_ptr<PcapReader>> readers;
+  for (const auto& c : o.captures) readers.push_back(std::make_unique<PcapReader>(c));
+  std::unique_ptr<PcapReader> before;
+  if (!o.before.empty()) before = std::make_unique<PcapReader>(o.before);
+
+  Analyzer analyzer(config);
+  std::optional<FrameCsvWriter> csv;
+  if (!o.csv.empty()) {
+    csv.emplace(o.csv == "-" ? std::filesystem::path("/dev/stdout") : std::filesystem::path(o.csv));
+    analyzer.on_frame([&csv](const FrameRecord& r) { csv->write(r); });
+  }
+  ProgressPrinter progress;
+  if (!o.quiet) analyzer.on_progress([&progress](const Progress& p) { progress(p); });
+
+  if (before) {
+    analyzer.add_capture_pair(*before, o.before, *readers[0], o.captures[0]);
+  } else {
+    for (std::size_t i = 0; i < readers.size(); ++i) analyzer.add_capture(*readers[i], o.captures[i]);
+  }
+  const AnalysisReport report = analyzer.finish();
+
+  if (report.decoded_frames == 0)
+    std::cerr << "edgep4: warning: no EdgeP4 frames matched in any capture; the report is empty\n";
+  if (csv) csv->commit();
+  if (!o.json.empty()) write_file_atomically(o.json, analysis_to_json(report).dump(2) + "\n");
+  if (!o.html.empty()) write_file_atomically(o.html, render_analysis_html(report));
+  if (!stdout_taken) std::cout << render_analysis_text(report);
+  return 0;
+}
+
+}  // namespace
+
+void add_analyze(CLI::App& app, Runner& run) {
+  auto* cmd = app.add_subcommand("analyze", "Telemetry captures -> switch residence, pose-correction loop, tremor "
+                                            "traffic and stream health reports");
+  auto o = std::make_shared<AnalyzeOptions>();
+  cmd->add_option("--config", o->config, "JSON: udp_ports, fsr_cells, clock, captures, port_classes, ... "
+                                         "(docs/analyze.md)");
+  cmd->add_option("--json", o->json, "write every figure as JSON (schema edgep4.analyze/1); '-' for stdout");
+  cmd->add_option("--csv", o->csv, "write one row per decoded frame; '-' for stdout");
+  cmd->add_option("--html", o->html, "write a self-contained HTML page with SVG plots; '-' for stdout");
+  cmd->add_option("--before", o->before,
+                  "capture taken before tremor suppression: count discarded commands exactly against CAPTURE");
+  cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
+  cmd->add_option("captures", o->captures, "pcap or pcapng captures (Ethernet)")->required();
+  cmd->callback([&run, o] { run = [o] { return run_analyze(*o); }; });
+}
+
+}  // namespace edgep4::cli

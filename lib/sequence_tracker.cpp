@@ -1,0 +1,63 @@
+#include "sequence_tracker.h"
+
+#include <cmath>
+
+namespace edgep4 {
+
+namespace {
+constexpr std::uint64_t kSidSpace = 65536;
+// The extended SID starts high so that late packets before the first one never go negative.
+constexpr std::uint64_t kExtendedOrigin = kSidSpace * 1024;
+}  // namespace
+
+SequenceTracker::SequenceTracker(std::uint64_t nominal_period_ns)
+    : period_ns_(nominal_period_ns), seen_(std::make_unique<std::bitset<65536>>()) {}
+
+void SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns) {
+  std::uint64_t extended;
+  if (frames_ == 0) {
+    first_sid_ = sid;
+    extended = kExtendedOrigin + sid;
+    first_extended_ = highest_extended_ = extended;
+    first_ns_ = capture_ns;
+    seen_->set(sid);
+  } else {
+    const auto delta = static_cast<std::int16_t>(static_cast<std::uint16_t>(sid - static_cast<std::uint16_t>(highest_extended_)));
+    extended = highest_extended_ + static_cast<std::uint64_t>(static_cast<std::int64_t>(delta));
+    if (delta > 0) {
+      // Forget SIDs skipped over, so that an old bit from the previous wrap cannot pass for a new arrival.
+      for (std::uint64_t e = highest_extended_ + 1; e < extended; ++e) seen_->reset(e % kSidSpace);
+      missing_ += static_cast<std::uint64_t>(delta - 1);
+      highest_extended_ = extended;
+      seen_->set(sid);
+    } else if (delta == 0 || seen_->test(sid)) {
+      ++duplicates_;
+    } else if (extended < first_extended_) {
+      // Late packet from before the first one seen: the stream starts earlier than we thought.
+      ++reordered_;
+      missing_ += first_extended_ - extended - 1;
+      first_extended_ = extended;
+      first_sid_ = sid;
+      seen_->set(sid);
+    } else {
+      ++reordered_;
+      --missing_;
+      seen_->set(sid);
+    }
+  }
+  ++frames_;
+  if (have_previous_) {
+    const std::uint64_t delta_r = capture_ns >= previous_ns_ ? capture_ns - previous_ns_ : 0;
+    interarrival_.record(delta_r);
+    const double delta_s = (static_cast<double>(extended) - static_cast<double>(previous_extended_)) *
+                           static_cast<double>(period_ns_);
+    const double d = static_cast<double>(capture_ns) - static_cast<double>(previous_ns_) - delta_s;
+    jitter_ns_ += (std::fabs(d) - jitter_ns_) / 16.0;
+  }
+  have_previous_ = true;
+  previous_extended_ = extended;
+  previous_ns_ = capture_ns;
+  if (capture_ns > last_ns_) last_ns_ = capture_ns;
+}
+
+}  // namespace edgep4
