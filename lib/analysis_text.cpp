@@ -17,10 +17,12 @@ std::string format_duration_ns(double ns) {
 
 namespace {
 
-// Columns: the first `left` are left-aligned (names), the rest right-aligned (numbers).
+// `align` has one letter per column: 'l' for names, 'r' for numbers (missing letters mean 'r').
 class TextTable {
  public:
-  TextTable(std::vector<std::string> header, std::size_t left) : left_(left) { rows_.push_back(std::move(header)); }
+  TextTable(std::vector<std::string> header, std::string align) : align_(std::move(align)) {
+    rows_.push_back(std::move(header));
+  }
   void add(std::vector<std::string> row) { rows_.push_back(std::move(row)); }
   std::string render(const std::string& indent = "  ") const {
     std::vector<std::size_t> width;
@@ -34,7 +36,7 @@ class TextTable {
       for (std::size_t i = 0; i < r.size(); ++i) {
         const std::size_t pad = width[i] - display_width(r[i]);
         if (i > 0) line += "  ";
-        if (i < left_) line += r[i] + std::string(i + 1 == r.size() ? 0 : pad, ' ');
+        if (i < align_.size() && align_[i] == 'l') line += r[i] + std::string(i + 1 == r.size() ? 0 : pad, ' ');
         else line += std::string(pad, ' ') + r[i];
       }
       out += line + "\n";
@@ -49,7 +51,7 @@ class TextTable {
     return n;
   }
   std::vector<std::vector<std::string>> rows_;
-  std::size_t left_;
+  std::string align_;
 };
 
 std::string file_name(const std::string& path) {
@@ -83,7 +85,7 @@ std::string render_analysis_text(const AnalysisReport& rep) {
                      LogLinearHistogram::kExactBelow, rep.relative_error_bound * 100);
 
   out += "\nCaptures\n";
-  TextTable caps({"file", "role", "frames", "decoded", "telemetry", "span", "clock"}, 2);
+  TextTable caps({"file", "role", "frames", "decoded", "telemetry", "span", "clock"}, "llrrrrl");
   for (const auto& c : rep.captures) {
     caps.add({file_name(c.file), c.role, fmt::format("{}", c.frames), fmt::format("{}", c.decoded),
               fmt::format("{}", c.with_telemetry),
@@ -118,12 +120,12 @@ std::string render_analysis_text(const AnalysisReport& rep) {
   if (rep.residence_by_class.empty()) {
     out += "  no frame carried a usable telemetry header\n";
   } else {
-    TextTable t(with({"class"}, kDistributionHeader), 1);
+    TextTable t(with({"class"}, kDistributionHeader), "l");
     for (const auto& g : rep.residence_by_class)
       t.add(with({std::string(traffic_class_name(g.traffic_class))}, distribution_cells(g.residence_ns)));
     out += t.render();
     out += "\nSwitch residence time, by port pair (telemetry ingress_port -> egress_port)\n";
-    TextTable p(with({"ports"}, kDistributionHeader), 1);
+    TextTable p(with({"ports"}, kDistributionHeader), "l");
     for (const auto& g : rep.residence_by_port_pair)
       p.add(with({fmt::format("{} -> {}", g.ingress_port, g.egress_port)}, distribution_cells(g.residence_ns)));
     out += p.render();
@@ -136,7 +138,7 @@ std::string render_analysis_text(const AnalysisReport& rep) {
     out += "\nPose-correction loop at the robot host (feedback sent -> correction received, same SID)\n";
     out += fmt::format("  feedback frames {}, corrections {}, matched {}, corrections without feedback {}\n",
                        l.feedback, l.corrections, l.matched, l.corrections_without_feedback);
-    TextTable t(with({""}, kDistributionHeader), 1);
+    TextTable t(with({""}, kDistributionHeader), "l");
     t.add(with({"delay"}, distribution_cells(l.delay_ns)));
     out += t.render();
   }
@@ -144,7 +146,7 @@ std::string render_analysis_text(const AnalysisReport& rep) {
   if (!rep.tremor.empty()) {
     out += "\nTremor suppression (operator commands)\n";
     TextTable t({"capture", "seen", "discarded", "counted by", "duration", "frame", "rate", "reduction", "drawing length"},
-                1);
+                "lrrl");
     for (const auto& tr : rep.tremor) {
       const std::string name = file_name(rep.captures[tr.capture].file);
       t.add({name, fmt::format("{}", tr.seen), fmt::format("{}", tr.discarded),
@@ -174,7 +176,7 @@ std::string render_analysis_text(const AnalysisReport& rep) {
   out += "\nStream health (per capture, class and UDP flow)\n";
   TextTable s({"capture", "class", "flow", "frames", "missing", "loss", "dup", "reordered", "delta p50", "delta p99",
                "delta max", "jitter"},
-              3);
+              "lll");
   for (const auto& st : rep.streams) {
     const auto& ia = st.interarrival_ns;
     auto t = [&](std::uint64_t v) { return ia.count ? format_duration_ns(static_cast<double>(v)) : std::string("-"); };

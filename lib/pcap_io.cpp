@@ -43,8 +43,13 @@ bool PcapReader::next(CapturedFrame& frame) {
   int rc = pcap_next_ex(impl_->handle, &header, &data);
   if (rc == PCAP_ERROR_BREAK) return false;
   if (rc != 1) {
-    throw InputError(fmt::format("{}: damaged capture after frame {}: {}", name_, frames_,
-                                 pcap_geterr(impl_->handle)));
+    const std::string why = pcap_geterr(impl_->handle);
+    // libpcap refuses a pcapng interface whose link type differs from the first one's.
+    if (why.find("different from the type of the first interface") != std::string::npos)
+      throw InputError(fmt::format("{}: pcapng interfaces with different link types are not supported (only "
+                                   "Ethernet): {} (before frame {})",
+                                   name_, why, frames_ + 1));
+    throw InputError(fmt::format("{}: damaged capture after frame {}: {}", name_, frames_, why));
   }
   // pcapng files can switch link type per interface; libpcap reports it per packet via
   // pcap_datalink only for the first, so re-check: a non-Ethernet interface is an error.

@@ -110,8 +110,11 @@ std::string svg_histogram(const std::vector<LogLinearHistogram::Bin>& bins, cons
                           const std::string& color, unsigned bars) {
   if (bins.empty()) return empty_plot(axes);
   const double lo = static_cast<double>(bins.front().lower);
-  const double hi = std::max(static_cast<double>(bins.back().lower) + 1, lo + 1);
-  const double width = (hi - lo) / bars;
+  // Integer bar widths: samples are integers, so a fractional width would alias into stripes.
+  const double span = static_cast<double>(bins.back().lower) + 1 - lo;
+  const double width = std::max(1.0, std::ceil(span / bars));
+  bars = static_cast<unsigned>(std::ceil(span / width));
+  const double hi = lo + bars * width;
   std::vector<std::uint64_t> counts(bars, 0);
   for (const auto& b : bins) {
     auto i = static_cast<std::size_t>((static_cast<double>(b.lower) - lo) / width);

@@ -1,0 +1,315 @@
+// edgep4 analyze end to end: captures with known telemetry through the real binary.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "analyze_captures.h"
+#include "test_support.h"
+
+using namespace edgep4;
+using namespace edgep4::testing;
+using nlohmann::json;
+
+namespace {
+
+constexpr std::uint64_t kMs = 1000000;
+
+// 100 operator commands with residences 102, 104, ..., 300 ns (all exact in the histogram),
+// 20 feedback frames at 120 ns and 10 pose-correction clones at 340 ns.
+std::vector<TestFrame> switch_output_frames() {
+  std::vector<TestFrame> frames;
+  for (int k = 1; k <= 100; ++k) {
+    TestFrame f;
+    f.capture_ns = k * kMs;
+    f.sid = static_cast<std::uint16_t>(k);
+    f.x = static_cast<std::int16_t>(k * 100);  // 1 mm steps at 100 units/mm
+    const std::uint64_t in = 1000000 + k * 1000;
+    f.telemetry = telemetry_with(in, in + 100 + 2 * k, wire::TaskKind::tremor_suppression, 0, 0, 1);
+    frames.push_back(f);
+  }
+  for (int k = 1; k <= 20; ++k) {
+    TestFrame f;
+    f.capture_ns = 200 * kMs + k * kMs;
+    f.sid = static_cast<std::uint16_t>(500 + k);
+    f.dst_port = 18008;
+    f.telemetry = telemetry_with(5000, 5120, wire::TaskKind::pose_correction, 0, 1, 0);
+    frames.push_back(f);
+    if (k % 2 == 0) {
+      f.capture_ns += 1000;
+      f.telemetry = telemetry_with(5000, 5340, wire::TaskKind::pose_correction, wire::kFlagClone, 1, 1);
+      frames.push_back(f);
+    }
+  }
+  return frames;
+}
+
+json run_json(const std::vector<std::string>& args, const ScratchDir& dir, CommandResult* out = nullptr) {
+  std::vector<std::string> all{"analyze", "--json", (dir / "report.json").string()};
+  all.insert(all.end(), args.begin(), args.end());
+  CommandResult r = run_edgep4(all);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  if (out) *out = r;
+  return json::parse(slurp(dir / "report.json"));
+}
+
+const char* kPortConfig = R"({"udp_ports": [18007, 18008], "port_classes": {"18007": "operator_command", "18008": "robot_feedback"}})";
+
+}  // namespace
+
+TEST(AnalyzeCli, ResidencePercentilesPerClassAndPortPairAreExact) {
+  ScratchDir dir;
+  write_capture(dir / "switch.pcap", switch_output_frames());
+  write_text(dir / "cfg.json", kPortConfig);
+  json j = run_json({"--config", (dir / "cfg.json").string(), (dir / "switch.pcap").string()}, dir);
+  EXPECT_EQ(j["schema"], "edgep4.analyze/1");
+  EXPECT_EQ(j["decoded_frames"], 130);
+  const json& op = j["residence"]["by_class"]["operator_command"]["residence_ns"];
+  EXPECT_EQ(op["count"], 100);
+  EXPECT_EQ(op["min"], 102);
+  EXPECT_EQ(op["p50"], 200);   // rank 50
+  EXPECT_EQ(op["p90"], 280);   // rank 90
+  EXPECT_EQ(op["p99"], 298);   // rank 99
+  EXPECT_EQ(op["p99_9"], 300); // rank 100
+  EXPECT_EQ(op["max"], 300);
+  EXPECT_DOUBLE_EQ(op["mean"].get<double>(), 201.0);
+  EXPECT_NEAR(op["stddev"].get<double>(), 2 * std::sqrt((100.0 * 100.0 - 1) / 12.0), 1e-9);
+  const json& fb = j["residence"]["by_class"]["robot_feedback"]["residence_ns"];
+  EXPECT_EQ(fb["count"], 20);
+  EXPECT_EQ(fb["p99_9"], 120);
+  const json& cl = j["residence"]["by_class"]["pose_correction_clone"]["residence_ns"];
+  EXPECT_EQ(cl["count"], 10);
+  EXPECT_EQ(cl["p50"], 340);
+  const json& pairs = j["residence"]["by_port_pair"];
+  ASSERT_EQ(pairs.size(), 3u);  // sorted: 0->1, 1->0, 1->1
+  EXPECT_EQ(pairs[0]["ingress_port"], 0);
+  EXPECT_EQ(pairs[0]["egress_port"], 1);
+  EXPECT_EQ(pairs[0]["residence_ns"]["count"], 100);
+  EXPECT_EQ(pairs[1]["residence_ns"]["p50"], 120);
+  EXPECT_EQ(pairs[2]["residence_ns"]["p50"], 340);
+  // The histogram in JSON adds up to the count.
+  std::uint64_t total = 0;
+  for (const auto& bin : op["histogram"]) total += bin[2].get<std::uint64_t>();
+  EXPECT_EQ(total, 100u);
+}
+
+TEST(AnalyzeCli, TextReportHasAlignedTablesWithUnits) {
+  ScratchDir dir;
+  write_capture(dir / "switch.pcap", switch_output_frames());
+  write_text(dir / "cfg.json", kPortConfig);
+  CommandResult r = run_edgep4({"analyze", "--config", (dir / "cfg.json").string(), (dir / "switch.pcap").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("Switch residence time"), std::string::npos);
+  // operator_command row: count 100, min 102 ns ... p50 200 ns, max 300 ns.
+  const auto row = r.out.find("  operator_command");
+  ASSERT_NE(row, std::string::npos) << r.out;
+  const std::string line = r.out.substr(row, r.out.find('\n', row) - row);
+  EXPECT_NE(line.find("102 ns"), std::string::npos) << line;
+  EXPECT_NE(line.find("200 ns"), std::string::npos) << line;
+  EXPECT_NE(line.find("300 ns"), std::string::npos) << line;
+  EXPECT_NE(r.out.find("0 -> 1"), std::string::npos);
+  // Progress line on stderr, silenced by --quiet.
+  EXPECT_NE(r.err.find("130 frames"), std::string::npos) << r.err;
+  CommandResult q = run_edgep4({"analyze", "--quiet", "--config", (dir / "cfg.json").string(), (dir / "switch.pcap").string()});
+  EXPECT_EQ(q.exit_code, 0);
+  EXPECT_EQ(q.err, "");
+  EXPECT_EQ(q.out, r.out);  // deterministic
+}
+
+TEST(AnalyzeCli, EachClockFormatFromTheConfigIncludingWrap) {
+  ScratchDir dir;
+  struct Case {
+    const char* clock;
+    std::uint64_t in, out;
+    std::uint64_t expect_ns;
+  };
+  const Case cases[] = {
+      {R"({"format": "ns", "bits": 32})", 0xFFFFFF00u, 0x54u, 340},
+      {R"({"format": "bmv2_us"})", (std::uint64_t{1} << 48) - 1, 2, 3000},
+      {R"({"format": "agilio_mac"})", (std::uint64_t{0xFFFFFFFF} << 32) | 999999900u, 240, 340},
+      {R"({"format": "agilio_me_ticks", "bits": 32})", 0xFFFFFFFEu, 12, 354},
+      {R"({"format": "agilio_me_ticks", "me_clock_mhz": 800})", 1000, 1010, 200},
+  };
+  for (const auto& c : cases) {
+    TestFrame f;
+    f.telemetry = telemetry_with(c.in, c.out, wire::TaskKind::tremor_suppression);
+    write_capture(dir / "one.pcap", {f});
+    write_text(dir / "cfg.json", std::string(R"({"clock": )") + c.clock + "}");
+    json j = run_json({"--quiet", "--config", (dir / "cfg.json").string(), (dir / "one.pcap").string()}, dir);
+    EXPECT_EQ(j["residence"]["by_class"]["operator_command"]["residence_ns"]["p50"], c.expect_ns) << c.clock;
+  }
+  // Per-capture clocks: the same raw values read as bmv2 microseconds for one file only.
+  TestFrame f;
+  f.telemetry = telemetry_with(10, 13, wire::TaskKind::tremor_suppression);
+  write_capture(dir / "bmv2.pcap", {f});
+  write_capture(dir / "plain.pcap", {f});
+  write_text(dir / "cfg.json", R"({"clock": {"format": "ns"}, "captures": {"bmv2.pcap": {"clock": {"format": "bmv2_us"}}}})");
+  json j = run_json({"--config", (dir / "cfg.json").string(), (dir / "bmv2.pcap").string(), (dir / "plain.pcap").string()}, dir);
+  const json& r = j["residence"]["by_class"]["operator_command"]["residence_ns"];
+  EXPECT_EQ(r["min"], 3);
+  EXPECT_EQ(r["max"], 3000);
+  EXPECT_NE(j["captures"][0]["clock"].get<std::string>().find("bmv2_us"), std::string::npos);
+}
+
+TEST(AnalyzeCli, PoseCorrectionLoopMatchesFeedbackAndCorrectionBySid) {
+  ScratchDir dir;
+  std::vector<TestFrame> frames;
+  for (int k = 0; k < 10; ++k) {
+    TestFrame fb;  // the robot host sends feedback: no telemetry yet
+    fb.capture_ns = k * kMs;
+    fb.sid = static_cast<std::uint16_t>(40 + k);
+    fb.dst_port = 18008;
+    frames.push_back(fb);
+    if (k < 6) {  // the switch corrects six of them; delays 50, 52, ... 60 us
+      TestFrame c = fb;
+      c.capture_ns += 50000 + 2000 * k;
+      c.telemetry = telemetry_with(0, 300, wire::TaskKind::pose_correction, wire::kFlagClone, 1, 1);
+      frames.push_back(c);
+    }
+  }
+  TestFrame stray;  // a correction whose feedback the capture missed
+  stray.capture_ns = 20 * kMs;
+  stray.sid = 999;
+  stray.dst_port = 18008;
+  stray.telemetry = telemetry_with(0, 300, wire::TaskKind::pose_correction, wire::kFlagClone, 1, 1);
+  frames.push_back(stray);
+  write_capture(dir / "host2.pcap", frames);
+  write_text(dir / "cfg.json", kPortConfig);
+  json j = run_json({"--config", (dir / "cfg.json").string(), (dir / "host2.pcap").string()}, dir);
+  const json& loop = j["loop"];
+  EXPECT_EQ(loop["feedback"], 10);
+  EXPECT_EQ(loop["corrections"], 7);
+  EXPECT_EQ(loop["matched"], 6);
+  EXPECT_EQ(loop["corrections_without_feedback"], 1);
+  EXPECT_EQ(loop["delay_ns"]["min"], 50000);  // 50 us: bucket [49152, 65536) has width 256, 50000 % 256 = 80
+  EXPECT_FALSE(loop["delay_ns"]["exact"].get<bool>());
+  EXPECT_EQ(loop["delay_ns"]["max"], 60000);
+  EXPECT_DOUBLE_EQ(loop["delay_ns"]["mean"].get<double>(), 55000.0);
+  const auto p50 = loop["delay_ns"]["p50"].get<double>();  // true value 54 000 (rank 3)
+  EXPECT_LE(p50, 54000);
+  EXPECT_GT(p50, 54000 * (1 - 1.0 / 128));
+}
+
+TEST(AnalyzeCli, StreamHealthCountsGapsDuplicatesAndReorderAcrossTheWrap) {
+  ScratchDir dir;
+  std::vector<TestFrame> frames;
+  const int sids[] = {65530, 65531, 65533, 65532, 65532, 65535, 0, 3, 1, 4};
+  std::uint64_t t = 0;
+  for (int s : sids) {
+    TestFrame f;
+    f.sid = static_cast<std::uint16_t>(s);
+    f.capture_ns = t += kMs;
+    frames.push_back(f);
+  }
+  write_capture(dir / "ops.pcap", frames);
+  json j = run_json({(dir / "ops.pcap").string()}, dir);
+  ASSERT_EQ(j["streams"].size(), 1u);
+  const json& s = j["streams"][0];
+  EXPECT_EQ(s["class"], "operator_command");  // no telemetry, port 18007 by default
+  EXPECT_EQ(s["frames"], 10);
+  EXPECT_EQ(s["expected"], 11);    // 65530 .. 4
+  EXPECT_EQ(s["missing"], 2);      // 65534 and 2
+  EXPECT_EQ(s["duplicates"], 1);   // second 65532
+  EXPECT_EQ(s["reordered"], 2);    // 65532 after 65533, 1 after 3
+  EXPECT_EQ(s["first_sid"], 65530);
+  EXPECT_EQ(s["last_sid"], 4);
+  EXPECT_EQ(s["interarrival_ns"]["count"], 9);
+  // Every gap is 1 ms: the bucket's lower bound (999 424) is clamped to the exact min = max.
+  EXPECT_EQ(s["interarrival_ns"]["p50"], 1000000u);
+  // Tremor from SID gaps: 10 seen, 2 missing.
+  ASSERT_EQ(j["tremor"].size(), 1u);
+  EXPECT_EQ(j["tremor"][0]["discarded"], 2);
+  EXPECT_EQ(j["tremor"][0]["discarded_method"], "sid_gaps");
+}
+
+TEST(AnalyzeCli, TremorBeforeAfterPairCountsDiscardsExactly) {
+  ScratchDir dir;
+  std::vector<TestFrame> before, after;
+  // 1000 commands at 1 kHz moving 0.1 mm per step in x; suppression passes every 10th and
+  // drops the last 5 entirely (which SID gaps cannot see).
+  for (int k = 0; k < 1000; ++k) {
+    TestFrame f;
+    f.sid = static_cast<std::uint16_t>(65000 + k);  // crosses the SID wrap
+    f.capture_ns = k * kMs;
+    f.x = static_cast<std::int16_t>(k * 10);
+    before.push_back(f);
+    if (k % 10 == 0 && k < 995) {
+      f.capture_ns += 30000;
+      f.telemetry = telemetry_with(0, 200, wire::TaskKind::tremor_suppression);
+      after.push_back(f);
+    }
+  }
+  write_capture(dir / "before.pcap", before);
+  write_capture(dir / "after.pcap", after);
+  json j = run_json({"--before", (dir / "before.pcap").string(), (dir / "after.pcap").string()}, dir);
+  ASSERT_EQ(j["tremor"].size(), 1u);
+  const json& t = j["tremor"][0];
+  EXPECT_EQ(t["seen"], 100);
+  EXPECT_EQ(t["discarded_method"], "before_after");
+  EXPECT_EQ(t["discarded"], 900);
+  EXPECT_EQ(t["discarded_exact"], 900);
+  EXPECT_EQ(t["discarded_sid_gaps"], 891);  // 99 gaps of 9; the tail of 9 after the last pass is invisible
+  EXPECT_EQ(t["after_not_in_before"], 0);
+  EXPECT_EQ(t["before"]["seen"], 1000);
+  EXPECT_DOUBLE_EQ(t["reduction_pct"].get<double>(), 90.0);
+  EXPECT_DOUBLE_EQ(t["duration_s"].get<double>(), 1.0);  // 1000 SIDs x 1 ms
+  const double frame = t["frame_bytes"].get<double>();
+  EXPECT_EQ(frame, 118);  // 94-byte command + 24-byte telemetry
+  EXPECT_DOUBLE_EQ(t["rate_kbps"].get<double>(), 100 * 118 * 8 / 1.0 / 1000);
+  EXPECT_DOUBLE_EQ(t["before"]["rate_kbps"].get<double>(), 1000 * 94 * 8 / 1.0 / 1000);
+  EXPECT_NEAR(t["drawing_length_mm"].get<double>(), 99.0, 1e-9);  // passes at k = 0, 10, ..., 990: 99 steps of 1 mm
+  EXPECT_NEAR(t["before"]["drawing_length_mm"].get<double>(), 99.9, 1e-9);
+  EXPECT_EQ(t["trajectory_xy_mm"].size(), 100u);
+  EXPECT_EQ(t["before"]["trajectory_xy_mm"].size(), 1000u);
+}
+
+TEST(AnalyzeCli, CsvHasOneRowPerDecodedFrame) {
+  ScratchDir dir;
+  auto frames = switch_output_frames();
+  write_capture(dir / "switch.pcap", frames);
+  write_text(dir / "cfg.json", kPortConfig);
+  CommandResult r = run_edgep4({"analyze", "--quiet", "--config", (dir / "cfg.json").string(), "--csv",
+                                (dir / "frames.csv").string(), (dir / "switch.pcap").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(dir / "frames.csv");
+  std::string line;
+  std::vector<std::string> lines;
+  while (std::getline(in, line)) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 1 + frames.size());
+  EXPECT_EQ(lines[0].rfind("capture,frame,capture_time_ns,", 0), 0u);
+  // First row: operator command SID 1, residence 102 ns, x = 1 mm.
+  const std::string& first = lines[1];
+  EXPECT_NE(first.find(",1000000,118,1,1,1,0,operator_command,1,0,1,tremor_suppression,"), std::string::npos) << first;
+  EXPECT_NE(first.find(",102,1,0,0"), std::string::npos) << first;
+}
+
+TEST(AnalyzeCli, UndecodableFramesAreCountedByReasonNotFatal) {
+  ScratchDir dir;
+  {
+    PcapWriter w(dir / "mixed.pcap");
+    TestFrame ok;
+    w.write(1, test_frame_bytes(ok));
+    TestFrame other_port;
+    other_port.dst_port = 5353;
+    w.write(2, test_frame_bytes(other_port));
+    std::vector<std::uint8_t> runt(10, 0);
+    w.write(3, runt);
+    auto arp = test_frame_bytes(ok);
+    arp[12] = 0x08, arp[13] = 0x06;
+    w.write(4, arp);
+    // UDP payload one byte short of coordinate_metadata: shrink the IPv4 and UDP lengths.
+    auto shorty = build_udp_frame(FrameAddressing{}, std::vector<std::uint8_t>(51, 0));
+    w.write(5, shorty);
+    w.commit();
+  }
+  json j = run_json({(dir / "mixed.pcap").string()}, dir);
+  const json& c = j["captures"][0];
+  EXPECT_EQ(c["frames"], 5);
+  EXPECT_EQ(c["decoded"], 1);
+  EXPECT_EQ(c["undecodable"]["wrong_port"], 1);
+  EXPECT_EQ(c["undecodable"]["truncated_ethernet"], 1);
+  EXPECT_EQ(c["undecodable"]["not_ipv4"], 1);
+  EXPECT_EQ(c["undecodable"]["short_payload"], 1);
+}
