@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "sequence_tracker.h"
+#include "trajectory.h"
 
 namespace edgep4 {
 
@@ -56,20 +57,6 @@ class DecimatedPath {
   std::vector<TrajectoryPoint> points_;
   TrajectoryPoint last_;
   std::uint64_t n_ = 0, stride_ = 1;
-};
-
-// Sum of 3-D step lengths between consecutive positions, in mm.
-class PathLength {
- public:
-  void add(double x, double y, double z) {
-    if (have_) length_ += std::sqrt((x - x_) * (x - x_) + (y - y_) * (y - y_) + (z - z_) * (z - z_));
-    x_ = x, y_ = y, z_ = z, have_ = true;
-  }
-  double mm() const { return length_; }
-
- private:
-  bool have_ = false;
-  double x_ = 0, y_ = 0, z_ = 0, length_ = 0;
 };
 
 }  // namespace
@@ -122,7 +109,7 @@ struct Analyzer::Capture {
   std::unique_ptr<std::bitset<kSidSpace>> feedback_pending;
   // Operator commands (tremor report).
   std::uint64_t operator_frames = 0, operator_bytes = 0;
-  PathLength path_length;
+  std::optional<PathLength> path_length;  // lib/trajectory.h: the one drawing-length definition
   DecimatedPath path;
   std::optional<TremorReport> pair;  // filled by add_capture_pair
 
@@ -162,6 +149,7 @@ Analyzer::Capture& Analyzer::start(FrameSource& source, const std::filesystem::p
   c->clock = config_.clock_for(clock_key);
   c->report.clock = c->clock.describe();
   c->source = &source;
+  c->path_length.emplace(config_.scales);
   if (auto* pcap = dynamic_cast<PcapReader*>(&source)) c->file_size = pcap->file_size();
   captures_.push_back(std::move(c));
   return *captures_.back();
@@ -262,9 +250,8 @@ FrameResult process_frame(Analyzer::Capture& c, std::size_t capture_index, const
     ++c.operator_frames;
     c.operator_bytes += f.original_length;
     const double units = config.scales.position_units_per_mm;
-    const double x = from_fixed16(d.coordinates.x, units), y = from_fixed16(d.coordinates.y, units),
-                 z = from_fixed16(d.coordinates.z, units);
-    c.path_length.add(x, y, z);
+    const double x = from_fixed16(d.coordinates.x, units), y = from_fixed16(d.coordinates.y, units);
+    c.path_length->add({d.coordinates.x, d.coordinates.y, d.coordinates.z});
     c.path.add({x, y});
   }
 
@@ -427,7 +414,7 @@ AnalysisReport Analyzer::finish() {
     t.seen = c.operator_frames;
     t.discarded_sid_gaps = totals[i].missing;
     t.sender_sids = totals[i].expected;
-    t.drawing_length_mm = c.path_length.mm();
+    t.drawing_length_mm = c.path_length->length_mm();
     t.trajectory = c.path.points();
     t.frame_bytes = c.operator_frames == 0 ? 0.0
                                            : static_cast<double>(c.operator_bytes) / static_cast<double>(c.operator_frames);
@@ -435,7 +422,7 @@ AnalysisReport Analyzer::finish() {
     if (t.has_before) {
       const Capture& b = *captures_[t.before_capture];
       t.before_seen = b.operator_frames;
-      t.before_drawing_length_mm = b.path_length.mm();
+      t.before_drawing_length_mm = b.path_length->length_mm();
       t.before_trajectory = b.path.points();
       t.discarded = t.discarded_exact;
       sender_sids = totals[t.before_capture].expected;
