@@ -72,8 +72,8 @@ struct TremorReport {
   std::uint64_t after_not_in_before = 0;
   std::uint64_t discarded = 0;           // exact when has_before, else the SID-gap count
   double duration_s = 0;                 // sender time: SIDs sent x nominal period
-  double frame_bytes = 0;                // mean frame size as captured (no FCS)
-  double rate_kbps = 0;                  // captured bytes x 8 / duration
+  double frame_bytes = 0;                // mean frame size on the wire: captured length + 4-byte FCS
+  double rate_kbps = 0;                  // on-wire bytes x 8 / duration
   double before_rate_kbps = 0;
   double reduction_pct = 0;              // discarded / (seen + discarded)
   double drawing_length_mm = 0;

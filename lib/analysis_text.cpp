@@ -169,7 +169,8 @@ std::string render_analysis_text(const AnalysisReport& rep) {
         out += fmt::format("  {}: {} operator commands have no partner in the before capture\n",
                            file_name(rep.captures[tr.capture].file), tr.after_not_in_before);
     }
-    out += "  rate = captured frame bytes (no FCS) x 8 / duration; duration = SIDs sent x nominal period " +
+    out += "  frame = mean on-wire size (captured length + 4 B FCS); rate = on-wire bytes x 8 / duration;\n"
+           "  duration = SIDs sent x nominal period " +
            format_duration_ns(static_cast<double>(rep.nominal_period_ns)) + "\n";
   }
 

@@ -6,11 +6,9 @@
 
 namespace edgep4 {
 
-AnalyzeConfig::AnalyzeConfig() {
-  // Without telemetry a frame says nothing about its flow; the paper's command flow goes
-  // to UDP 18007, so that port means operator commands unless the file says otherwise.
-  classes.by_udp_dst_port.emplace_back(wire::kDefaultUdpPort, TrafficClass::operator_command);
-}
+// No port classes by default: the paper (and our model) send commands and feedback on the
+// same UDP port, so without telemetry only the configuration can tell them apart.
+AnalyzeConfig::AnalyzeConfig() = default;
 
 const TelemetryClock& AnalyzeConfig::clock_for(const std::filesystem::path& capture) const {
   for (const auto& [key, c] : capture_clocks)

@@ -72,6 +72,35 @@ struct Analyzer::Shared {
   std::uint64_t port_pairs_not_tracked = 0;
   LogLinearHistogram loop_delay;
   LoopReport loop;
+  // Pose-correction loop, matched by SID over all captures (a robot host's traffic may come
+  // as one capture or as sent/received files), in either order: the capture time of the
+  // latest unmatched feedback and of the latest unmatched correction per SID.
+  std::array<std::uint64_t, kSidSpace> feedback_ns{};
+  std::array<std::uint64_t, kSidSpace> correction_ns{};
+  std::bitset<kSidSpace> feedback_pending, correction_pending;
+
+  void feedback(std::uint16_t sid, std::uint64_t ns) {
+    ++loop.feedback;
+    if (correction_pending.test(sid) && correction_ns[sid] >= ns) {
+      correction_pending.reset(sid);
+      ++loop.matched;
+      loop_delay.record(correction_ns[sid] - ns);
+      return;
+    }
+    feedback_ns[sid] = ns;
+    feedback_pending.set(sid);
+  }
+  void correction(std::uint16_t sid, std::uint64_t ns) {
+    ++loop.corrections;
+    if (feedback_pending.test(sid) && feedback_ns[sid] <= ns) {
+      feedback_pending.reset(sid);
+      ++loop.matched;
+      loop_delay.record(ns - feedback_ns[sid]);
+      return;
+    }
+    correction_ns[sid] = ns;
+    correction_pending.set(sid);
+  }
 
   void record_residence(TrafficClass c, std::uint16_t in, std::uint16_t out, std::uint64_t ns) {
     residence_by_class[static_cast<std::size_t>(c)].record(ns);
@@ -104,9 +133,7 @@ struct Analyzer::Capture {
   std::vector<std::unique_ptr<Stream>> streams;
   std::size_t last_stream = 0;
   DecodedFrame decoded;
-  // Pose-correction loop: capture time of the last feedback frame per SID.
-  std::unique_ptr<std::array<std::uint64_t, kSidSpace>> feedback_ns;
-  std::unique_ptr<std::bitset<kSidSpace>> feedback_pending;
+  bool before_role = false;  // the --before capture: its unclassified frames are operator commands
   // Operator commands (tremor report).
   std::uint64_t operator_frames = 0, operator_bytes = 0;
   std::optional<PathLength> path_length;  // lib/trajectory.h: the one drawing-length definition
@@ -190,6 +217,9 @@ FrameResult process_frame(Analyzer::Capture& c, std::size_t capture_index, const
   result.decoded = true;
   result.sid = d.coordinates.sid;
   result.traffic_class = classify_frame(d, config.classes);
+  // The capture taken before suppression is the operator's stream by definition.
+  if (c.before_role && result.traffic_class == TrafficClass::unclassified)
+    result.traffic_class = TrafficClass::operator_command;
   ++r.by_class[static_cast<std::size_t>(result.traffic_class)];
 
   FrameRecord record;
@@ -226,29 +256,12 @@ FrameResult process_frame(Analyzer::Capture& c, std::size_t capture_index, const
   // telemetry, so a feedback frame without it is one the robot host sent.
   const bool feedback = !d.has_telemetry && (result.traffic_class == TrafficClass::robot_feedback ||
                                              result.traffic_class == TrafficClass::unclassified);
-  if (feedback) {
-    if (!c.feedback_ns) {
-      c.feedback_ns = std::make_unique<std::array<std::uint64_t, kSidSpace>>();
-      c.feedback_pending = std::make_unique<std::bitset<kSidSpace>>();
-    }
-    ++shared.loop.feedback;
-    (*c.feedback_ns)[result.sid] = f.timestamp_ns;
-    c.feedback_pending->set(result.sid);
-  } else if (result.traffic_class == TrafficClass::pose_correction_clone) {
-    ++shared.loop.corrections;
-    if (c.feedback_pending && c.feedback_pending->test(result.sid) &&
-        (*c.feedback_ns)[result.sid] <= f.timestamp_ns) {
-      ++shared.loop.matched;
-      shared.loop_delay.record(f.timestamp_ns - (*c.feedback_ns)[result.sid]);
-      c.feedback_pending->reset(result.sid);
-    } else {
-      ++shared.loop.corrections_without_feedback;
-    }
-  }
+  if (feedback) shared.feedback(result.sid, f.timestamp_ns);
+  else if (result.traffic_class == TrafficClass::pose_correction_clone) shared.correction(result.sid, f.timestamp_ns);
 
   if (result.traffic_class == TrafficClass::operator_command) {
     ++c.operator_frames;
-    c.operator_bytes += f.original_length;
+    c.operator_bytes += f.original_length + wire::kEthernetFcsBytes;  // on the wire, as simulate and the paper count
     const double units = config.scales.position_units_per_mm;
     const double x = from_fixed16(d.coordinates.x, units), y = from_fixed16(d.coordinates.y, units);
     c.path_length->add({d.coordinates.x, d.coordinates.y, d.coordinates.z});
@@ -272,6 +285,7 @@ void Analyzer::add_capture(FrameSource& source, const std::filesystem::path& clo
 void Analyzer::add_capture_pair(FrameSource& before, const std::filesystem::path& before_key, FrameSource& after,
                                 const std::filesystem::path& after_key) {
   Capture& b = start(before, before_key, "before");
+  b.before_role = true;
   const std::size_t b_index = captures_.size() - 1;
   Capture& a = start(after, after_key, "capture");
   const std::size_t a_index = captures_.size() - 1;
@@ -372,6 +386,7 @@ AnalysisReport Analyzer::finish() {
   }
   rep.port_pairs_not_tracked = shared_->port_pairs_not_tracked;
   rep.loop = shared_->loop;
+  rep.loop.corrections_without_feedback = rep.loop.corrections - rep.loop.matched;
   rep.loop.delay_ns = summarize(shared_->loop_delay);
 
   const double period_s = static_cast<double>(config_.nominal_period_ns) * 1e-9;

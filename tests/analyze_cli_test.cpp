@@ -204,10 +204,11 @@ TEST(AnalyzeCli, StreamHealthCountsGapsDuplicatesAndReorderAcrossTheWrap) {
     frames.push_back(f);
   }
   write_capture(dir / "ops.pcap", frames);
-  json j = run_json({(dir / "ops.pcap").string()}, dir);
+  write_text(dir / "cfg.json", R"({"port_classes": {"18007": "operator_command"}})");
+  json j = run_json({"--config", (dir / "cfg.json").string(), (dir / "ops.pcap").string()}, dir);
   ASSERT_EQ(j["streams"].size(), 1u);
   const json& s = j["streams"][0];
-  EXPECT_EQ(s["class"], "operator_command");  // no telemetry, port 18007 by default
+  EXPECT_EQ(s["class"], "operator_command");  // no telemetry: the port says it
   EXPECT_EQ(s["frames"], 10);
   EXPECT_EQ(s["expected"], 11);    // 65530 .. 4
   EXPECT_EQ(s["missing"], 2);      // 65534 and 2
@@ -256,9 +257,9 @@ TEST(AnalyzeCli, TremorBeforeAfterPairCountsDiscardsExactly) {
   EXPECT_DOUBLE_EQ(t["reduction_pct"].get<double>(), 90.0);
   EXPECT_DOUBLE_EQ(t["duration_s"].get<double>(), 1.0);  // 1000 SIDs x 1 ms
   const double frame = t["frame_bytes"].get<double>();
-  EXPECT_EQ(frame, 118);  // 94-byte command + 24-byte telemetry
-  EXPECT_DOUBLE_EQ(t["rate_kbps"].get<double>(), 100 * 118 * 8 / 1.0 / 1000);
-  EXPECT_DOUBLE_EQ(t["before"]["rate_kbps"].get<double>(), 1000 * 94 * 8 / 1.0 / 1000);
+  EXPECT_EQ(frame, 122);  // 94-byte command + 24-byte telemetry + 4-byte FCS
+  EXPECT_DOUBLE_EQ(t["rate_kbps"].get<double>(), 100 * 122 * 8 / 1.0 / 1000);
+  EXPECT_DOUBLE_EQ(t["before"]["rate_kbps"].get<double>(), 1000 * 98 * 8 / 1.0 / 1000);
   EXPECT_NEAR(t["drawing_length_mm"].get<double>(), 99.0, 1e-9);  // passes at k = 0, 10, ..., 990: 99 steps of 1 mm
   EXPECT_NEAR(t["before"]["drawing_length_mm"].get<double>(), 99.9, 1e-9);
   EXPECT_EQ(t["trajectory_xy_mm"].size(), 100u);
@@ -312,4 +313,28 @@ TEST(AnalyzeCli, UndecodableFramesAreCountedByReasonNotFatal) {
   EXPECT_EQ(c["undecodable"]["truncated_ethernet"], 1);
   EXPECT_EQ(c["undecodable"]["not_ipv4"], 1);
   EXPECT_EQ(c["undecodable"]["short_payload"], 1);
+}
+
+TEST(AnalyzeCli, LoopMatchesAcrossSentAndReceivedCapturesInEitherOrder) {
+  ScratchDir dir;
+  std::vector<TestFrame> sent, received;
+  for (int k = 0; k < 4; ++k) {
+    TestFrame fb;
+    fb.capture_ns = k * kMs;
+    fb.sid = static_cast<std::uint16_t>(7 + k);
+    sent.push_back(fb);  // no telemetry and no port class: unclassified, a frame the host sent
+    TestFrame c = fb;
+    c.capture_ns += 70000;
+    c.telemetry = telemetry_with(0, 300, wire::TaskKind::pose_correction, wire::kFlagClone, 1, 1);
+    received.push_back(c);
+  }
+  write_capture(dir / "sent.pcap", sent);
+  write_capture(dir / "received.pcap", received);
+  for (const auto& order : {std::vector<std::string>{"sent.pcap", "received.pcap"},
+                            std::vector<std::string>{"received.pcap", "sent.pcap"}}) {
+    json j = run_json({(dir / order[0]).string(), (dir / order[1]).string()}, dir);
+    EXPECT_EQ(j["loop"]["matched"], 4) << order[0];
+    EXPECT_EQ(j["loop"]["corrections_without_feedback"], 0);
+    EXPECT_EQ(j["loop"]["delay_ns"]["p99_9"], 70000);
+  }
 }
