@@ -12,7 +12,17 @@ option(EDGEP4_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(EDGEP4_TESTS "Build the test suite" ON)
 option(EDGEP4_BENCH "Build the benchmarks" ON)
 
+# libFuzzer targets in fuzz/ need clang; OFF (and refused) with any other compiler.
+option(EDGEP4_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; instruments the whole build)" OFF)
+if(EDGEP4_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "EDGEP4_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(EDGEP4_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(EDGEP4_SANITIZE)
   # Sanitizer runs exist to catch UB in the per-packet code, so make every finding fatal.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
@@ -34,4 +44,7 @@ if(EDGEP4_TESTS)
 endif()
 if(EDGEP4_BENCH)
   add_subdirectory(bench)
+endif()
+if(EDGEP4_FUZZ)
+  add_subdirectory(fuzz)
 endif()
