@@ -61,11 +61,7 @@ std::string render_analysis_html(const AnalysisReport& rep) {
   h += "<h2>Captures</h2>\n<table>\n<tr><th>file</th><th>role</th><th>frames</th><th>decoded</th><th>telemetry</th>"
        "<th>span</th><th>clock</th><th>not decoded</th></tr>\n";
   for (const auto& c : rep.captures) {
-    std::string reasons;
-    for (std::size_t i = 1; i < kFrameStatusCount; ++i)
-      if (c.undecodable[i])
-        reasons += fmt::format("{}{} {}", reasons.empty() ? "" : ", ", frame_status_name(static_cast<FrameStatus>(i)),
-                               c.undecodable[i]);
+    const std::string reasons = undecodable_reasons(c);
     h += "<tr>" + cell(file_name(c.file)) + cell(c.role) + num(fmt::format("{}", c.frames)) +
          num(fmt::format("{}", c.decoded)) + num(fmt::format("{}", c.with_telemetry)) +
          num(ns_label(static_cast<double>(c.frames ? c.last_ns - c.first_ns : 0))) + cell(c.clock) +

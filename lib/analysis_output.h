@@ -22,6 +22,9 @@ std::string render_analysis_html(const AnalysisReport& report);
 // "340 ns", "12.35 µs", "1.234 ms", "2.500 s".
 std::string format_duration_ns(double ns);
 
+// Why frames of a capture were not decoded or not timed: "short 3, wrong UDP port 12", or "".
+std::string undecodable_reasons(const CaptureReport& capture);
+
 // One row per decoded frame, written to a temporary file that appears on commit().
 class FrameCsvWriter {
  public:

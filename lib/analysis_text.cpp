@@ -15,6 +15,18 @@ std::string format_duration_ns(double ns) {
   return fmt::format("{:.3f} s", ns / 1e9);
 }
 
+std::string undecodable_reasons(const CaptureReport& c) {
+  std::string reasons;
+  const auto add = [&reasons](std::string_view what, std::uint64_t count, std::string_view note = "") {
+    if (count) reasons += fmt::format("{}{} {}{}", reasons.empty() ? "" : ", ", what, count, note);
+  };
+  for (std::size_t i = 1; i < kFrameStatusCount; ++i)
+    add(frame_status_name(static_cast<FrameStatus>(i)), c.undecodable[i]);
+  add("unknown telemetry version", c.unknown_telemetry_version, " (decoded, no residence)");
+  add("implausible residence", c.implausible_residence, " (decoded, no residence)");
+  return reasons;
+}
+
 namespace {
 
 // `align` has one letter per column: 'l' for names, 'r' for numbers (missing letters mean 'r').
@@ -95,17 +107,7 @@ std::string render_analysis_text(const AnalysisReport& rep) {
 
   std::string bad;
   for (const auto& c : rep.captures) {
-    std::string reasons;
-    for (std::size_t i = 1; i < kFrameStatusCount; ++i)
-      if (c.undecodable[i])
-        reasons += fmt::format("{}{} {}", reasons.empty() ? "" : ", ", frame_status_name(static_cast<FrameStatus>(i)),
-                               c.undecodable[i]);
-    if (c.unknown_telemetry_version)
-      reasons += fmt::format("{}unknown telemetry version {} (decoded, no residence)", reasons.empty() ? "" : ", ",
-                             c.unknown_telemetry_version);
-    if (c.implausible_residence)
-      reasons += fmt::format("{}implausible residence {} (decoded, no residence)", reasons.empty() ? "" : ", ",
-                             c.implausible_residence);
+    const std::string reasons = undecodable_reasons(c);
     if (!reasons.empty()) bad += fmt::format("  {}: {} (frames)\n", file_name(c.file), reasons);
   }
   if (!bad.empty()) out += "\nFrames not decoded or not timed, by reason\n" + bad;

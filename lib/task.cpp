@@ -6,6 +6,7 @@
 #include <map>
 #include <ostream>
 #include <sstream>
+#include <string_view>
 
 #include "bmv2_cli.h"
 #include "deploy_state.h"
@@ -80,6 +81,22 @@ DeploymentRecord updated_record(DeploymentRecord record, const TaskOptions& o, c
   return record;
 }
 
+// After the changes verified: record the new configuration as the deployed one (or, in a
+// dry run, say that nothing ran). Returns the number of changes.
+std::size_t finish(const TaskOptions& o, ProcessRunner& runner, std::ostream& log, SwitchState& state,
+                   const DeploymentRecord& record, const RenderedProgram& next, std::size_t changes,
+                   std::string_view control_channel) {
+  if (runner.executes()) {
+    write_new_rendered(state, next);
+    state.commit(updated_record(record, o, next));
+    log << fmt::format("ok: {} change{} applied and verified on {} {}\n", changes, changes == 1 ? "" : "s",
+                       control_channel, o.endpoint.str());
+  } else {
+    log << "-- dry run complete: nothing was executed\n";
+  }
+  return changes;
+}
+
 std::size_t task_agilio(const TaskOptions& o, ProcessRunner& runner, std::ostream& log, SwitchState& state,
                         const DeploymentRecord& record, const RenderedProgram& next) {
   const fs::path deployed_file = state.current_dir() / "rendered" / "user_config.json";
@@ -144,15 +161,7 @@ std::size_t task_agilio(const TaskOptions& o, ProcessRunner& runner, std::ostrea
     state.discard();
     throw RuntimeError(message);
   }
-  if (runner.executes()) {
-    write_new_rendered(state, next);
-    state.commit(updated_record(record, o, next));
-    log << fmt::format("ok: {} change{} applied and verified on RTE {}\n", plan.changes.size(),
-                       plan.changes.size() == 1 ? "" : "s", o.endpoint.str());
-  } else {
-    log << "-- dry run complete: nothing was executed\n";
-  }
-  return plan.changes.size();
+  return finish(o, runner, log, state, record, next, plan.changes.size(), "RTE");
 }
 
 std::size_t task_bmv2(const TaskOptions& o, ProcessRunner& runner, std::ostream& log, SwitchState& state,
@@ -268,15 +277,7 @@ std::size_t task_bmv2(const TaskOptions& o, ProcessRunner& runner, std::ostream&
     state.discard();
     throw RuntimeError(failure);
   }
-  if (runner.executes()) {
-    write_new_rendered(state, next);
-    state.commit(updated_record(record, o, next));
-    log << fmt::format("ok: {} change{} applied and verified on Thrift {}\n", plan.changes.size(),
-                       plan.changes.size() == 1 ? "" : "s", o.endpoint.str());
-  } else {
-    log << "-- dry run complete: nothing was executed\n";
-  }
-  return plan.changes.size();
+  return finish(o, runner, log, state, record, next, plan.changes.size(), "Thrift");
 }
 
 }  // namespace

@@ -289,6 +289,9 @@ void add_other_table(const Workspace& ws) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
 }
 
+// Names the case in ctest's listing instead of dumping the struct's bytes.
+void PrintTo(const BadInput& c, std::ostream* os) { *os << c.name; }
+
 class RenderBadInput : public ::testing::TestWithParam<BadInput> {};
 
 TEST_P(RenderBadInput, ExitsWithTwoAndWritesNothing) {
