@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <map>
+#include <set>
+
 #include "deploy_fakes.h"
 
 namespace edgep4::testing {
@@ -140,6 +143,76 @@ TEST_F(AgilioTask, ASwitchThatDriftedFromTheRecordIsNotTouched) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("the switch no longer matches the recorded deployment"), std::string::npos) << r.err;
   EXPECT_TRUE(mutations().empty());
+}
+
+// Replacing the pose table (the robot switch recalibrated for another FSR pitch) is a set of
+// rule edits of that table only: exactly the rules whose correction changed, and afterwards
+// the card holds the new table's rules.
+TEST(AgilioTaskPose, ReplacingThePoseTableEditsExactlyTheChangedRules) {
+  FakeToolchain fakes;
+  LoopbackListener rte;
+  ScratchDir work;
+  const auto robot_tasks = [&](const fs::path& table) {
+    auto t = nlohmann::json::parse(slurp(source_path("examples/tasks-robot.json")));
+    t["bindings"][0]["table"] = table.string();
+    return t;
+  };
+  const auto render = [&](const nlohmann::json& tasks, const std::string& name) {
+    write_text(work / (name + ".json"), tasks.dump(2));
+    const auto r = run_edgep4({"render", "--tasks", (work / (name + ".json")).string(), "--target", "agilio", "--out",
+                               (work / name).string()});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+  };
+  render(robot_tasks(source_path("examples/fsr-5x3.table.json")), "rendered");
+  const auto d = fakes.run({"deploy", "--target", "agilio", "--dir", (work / "rendered").string(), "--rte", rte.endpoint(),
+                            "--state-dir", fakes.deploy_state().string(), "--sdk", fakes.sdk().string()});
+  ASSERT_EQ(d.exit_code, 0) << d.err << d.out;
+
+  auto geometry = nlohmann::json::parse(slurp(source_path("examples/fsr-5x3.json")));
+  geometry["gap_x_mm"] = 7;
+  write_text(work / "fsr-7mm.json", geometry.dump());
+  ASSERT_EQ(run_edgep4({"gen-table", "--geometry", (work / "fsr-7mm.json").string(), "-o",
+                        (work / "pose-7mm.json").string()}).exit_code, 0);
+  const auto new_tasks = robot_tasks(work / "pose-7mm.json");
+  render(new_tasks, "expected");
+
+  const std::string table = "ingress::pose_correction_table";
+  const auto rules_by_name = [&](const nlohmann::json& rules) {
+    std::map<std::string, nlohmann::json> out;
+    for (const auto& r : rules) out[r["name"].get<std::string>()] = r["action"];
+    return out;
+  };
+  const auto old_rules = rules_by_name(nlohmann::json::parse(slurp(work / "rendered" / "user_config.json"))["tables"][table]["rules"]);
+  const auto new_rules = rules_by_name(nlohmann::json::parse(slurp(work / "expected" / "user_config.json"))["tables"][table]["rules"]);
+  ASSERT_EQ(old_rules.size(), 106u);
+  ASSERT_EQ(new_rules.size(), 106u);  // same (se, es) keys: only the corrections move
+  std::set<std::string> changed;
+  for (const auto& [name, action] : new_rules)
+    if (old_rules.at(name) != action) changed.insert(name);
+  // Contacts along one column have no x component: those corrections stay as they were.
+  ASSERT_GT(changed.size(), 0u);
+  ASSERT_LT(changed.size(), 106u);
+
+  fakes.clear_log();
+  write_text(work / "new-tasks.json", new_tasks.dump(2));
+  const auto r = fakes.run({"task", "--target", "agilio", "--tasks", (work / "new-tasks.json").string(), "--rte",
+                            rte.endpoint(), "--state-dir", fakes.deploy_state().string(), "--sdk", fakes.sdk().string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  std::set<std::string> edited;
+  for (const auto& c : fakes.calls()) {
+    const auto& a = c.argv;
+    const auto verb = std::find_if(a.begin(), a.end(), [](const std::string& v) { return v == "add" || v == "edit" || v == "delete"; });
+    if (verb == a.end()) continue;
+    EXPECT_EQ(*verb, "edit");
+    const auto t = std::find(std::find(a.begin(), a.end(), "tables"), a.end(), "-t");  // -r/-p before "tables" are the RTE address
+    ASSERT_NE(t, a.end());
+    EXPECT_EQ(*(t + 1), table);
+    const auto rule = std::find(verb, a.end(), "-r");
+    ASSERT_NE(rule, a.end());
+    edited.insert(*(rule + 1));
+  }
+  EXPECT_EQ(edited, changed);
+  EXPECT_EQ(rules_by_name(fakes.rte(rte.port())["tables"][table]["rules"]), new_rules);
 }
 
 TEST(Bmv2Task, ThresholdChangeIsOneTableModifyByHandle) {
