@@ -21,6 +21,7 @@ struct DeployArgs {
   std::string state_dir;
   std::string name;
   bool dry_run = false;
+  bool full_reload = false;
   std::string platform = kDefaultPlatform;
   std::string sdk = kDefaultSdk;
   std::vector<std::string> build_flags;
@@ -54,6 +55,8 @@ void add_deploy(CLI::App& app, Runner& run) {
       ->capture_default_str();
   cmd->add_option("--sdk", args->sdk, "agilio: Netronome SDK directory (tools in SDK/p4/bin or SDK/bin)")->capture_default_str();
   cmd->add_option("--build-flag", args->build_flags, "agilio: extra nfp4build argument, repeatable (--build-flag=-DPIF_PLUGIN_INIT)");
+  cmd->add_flag("--full-reload", args->full_reload,
+                "agilio: build and design-load even when only user_config.json changed (default: config-reload)");
   cmd->add_option("-i,--interface", args->interfaces, "bmv2: start simple_switch with PORT@IFACE, repeatable (else attach to a running one)");
   cmd->add_option("--p4c-flag", args->p4c_flags, "bmv2: extra p4c-bm2-ss argument, repeatable");
   cmd->add_option("--ready-timeout", args->ready_timeout_s, "bmv2: seconds to wait for the Thrift port")->capture_default_str();
@@ -69,6 +72,7 @@ void add_deploy(CLI::App& app, Runner& run) {
       o.platform = args->platform;
       o.sdk = args->sdk;
       o.build_flags = args->build_flags;
+      o.full_reload = args->full_reload;
       o.interfaces = args->interfaces;
       o.p4c_flags = args->p4c_flags;
       o.ready_timeout = seconds(args->ready_timeout_s, "--ready-timeout");

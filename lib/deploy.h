@@ -33,6 +33,9 @@ struct DeployOptions {
   std::string platform = kDefaultPlatform;
   std::filesystem::path sdk = kDefaultSdk;
   std::vector<std::string> build_flags;  // appended to nfp4build verbatim
+  // Build and design-load even when main.p4, plugin.c and the build options are those of the
+  // running design (otherwise only the configuration is reloaded).
+  bool full_reload = false;
 
   // BMv2
   std::vector<std::string> interfaces;   // "0@veth0": start simple_switch with these

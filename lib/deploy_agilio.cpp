@@ -7,6 +7,7 @@
 
 #include "deploy_state.h"
 #include "deploy_targets.h"
+#include "json_input.h"
 #include "rte_client.h"
 
 namespace edgep4 {
@@ -56,15 +57,50 @@ std::string manual_restore_hint(const std::string& rtecli, const Endpoint& ep, c
                      d.nffw().string(), d.design_json().string(), d.user_config().string());
 }
 
+nlohmann::json build_options(const DeployOptions& o) { return {{"platform", o.platform}, {"flags", o.build_flags}}; }
+
+bool same_bytes(const fs::path& a, const fs::path& b) {
+  std::error_code ec;
+  if (!fs::is_regular_file(a, ec) || !fs::is_regular_file(b, ec)) return false;
+  return read_text_file(a) == read_text_file(b);
+}
+
+// A design-load takes tens of seconds and restarts the datapath; when the program is the
+// one running (same main.p4 and plugin.c, built with the same options by an edgep4 deploy
+// whose firmware is still in the slot), reloading user_config.json is enough.
+bool firmware_reusable(const DeployOptions& o, const SwitchState& state, const std::optional<DeploymentRecord>& previous,
+                       const fs::path& rendered_dir) {
+  if (o.full_reload || !previous || previous->build != build_options(o)) return false;
+  const DesignFiles prev{state.current_dir()};
+  std::error_code ec;
+  return fs::is_regular_file(prev.nffw(), ec) && fs::is_regular_file(prev.design_json(), ec) &&
+         same_bytes(prev.rendered() / "main.p4", rendered_dir / "main.p4") &&
+         same_bytes(prev.rendered() / "plugin.c", rendered_dir / "plugin.c");
+}
+
 // Puts the card back to what it ran before; returns the sentence that tells the user.
 std::string rollback(RteClient& rte, const AgilioTools& tools, const DeployOptions& o, SwitchState& state,
-                     const std::optional<DeploymentRecord>& previous, bool loaded_before, std::ostream& log) {
+                     const std::optional<DeploymentRecord>& previous, bool loaded_before, bool config_only,
+                     std::ostream& log) {
   log << "-- rollback\n";
   const DesignFiles prev{state.current_dir()};
   std::error_code ec;
   const bool restorable = previous && fs::is_regular_file(prev.nffw(), ec) && fs::is_regular_file(prev.design_json(), ec) &&
                           fs::is_regular_file(prev.user_config(), ec);
   try {
+    if (restorable && config_only) {
+      // The firmware was never replaced: putting the old configuration back is enough, and
+      // when even that does not verify, the full reload below still can.
+      try {
+        rte.run("rollback", {"config-reload", "-c", prev.user_config().string()}, false, o.load_timeout);
+        if (rte.verify("rollback", load_rte_config(prev.user_config())).empty())
+          return fmt::format("rolled back: the previous configuration (rendered from {}, deployed {}) is reloaded on "
+                             "RTE {} and verified; the firmware was not changed",
+                             previous->source_dir, previous->deployed_at, o.endpoint.str());
+      } catch (const std::exception& e) {
+        log << fmt::format("# reloading the previous configuration failed ({}); loading the previous design\n", e.what());
+      }
+    }
     if (restorable) {
       rte.design_load("rollback", prev.nffw(), prev.design_json(), prev.user_config(), o.load_timeout);
       const auto diffs = rte.verify("rollback", load_rte_config(prev.user_config()));
@@ -116,6 +152,8 @@ DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::o
   if (previous)
     log << fmt::format("# previous deployment: {} (deployed {})\n", previous->source_dir, previous->deployed_at);
 
+  const bool reusable = firmware_reusable(o, state, previous, rendered.dir);
+  bool reload_config = false;
   bool touched = false;
   bool loaded_before = false;
   try {
@@ -129,20 +167,36 @@ DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::o
       log << fmt::format("# would check that {} accepts TCP connections\n", o.endpoint.str());
     }
     loaded_before = rte.is_loaded("reach");
+    // A dry run cannot ask the card; it shows the plan for the recorded state (a design loaded).
+    reload_config = reusable && (loaded_before || !runner.executes());
+    const DesignFiles running{state.current_dir()};
     if (runner.executes()) {
       state.begin();
       copy_tree(rendered.dir, next.rendered());
+      if (reload_config) {
+        // The slot stays self-contained: a later rollback to it needs its firmware.
+        fs::copy_file(running.nffw(), next.nffw());
+        copy_tree(running.pif(), next.pif());
+      }
     } else {
       log << fmt::format("# would copy {} to {}\n", rendered.dir.string(), next.rendered().string());
     }
 
     log << "-- build\n";
+    if (reload_config) {
+      log << fmt::format("# main.p4 and plugin.c are those of the running design (deployed {}), built with the same "
+                         "options: its firmware is kept and only user_config.json is reloaded (--full-reload rebuilds)\n",
+                         previous->deployed_at);
+      if (!runner.executes())
+        log << fmt::format("# would copy the firmware {} and {} into the new slot\n", running.nffw().string(),
+                           running.pif().string());
+    }
     ProcessRequest build;
     build.argv = nfp4build_argv(tools.nfp4build, next, o);
     build.cwd = next.root;  // nfp4build leaves Makefile-nfp4build and friends in its working directory
     build.timeout = o.build_timeout;
-    run_step(runner, "build", std::move(build));
-    if (runner.executes()) {
+    if (!reload_config) run_step(runner, "build", std::move(build));
+    if (runner.executes() && !reload_config) {
       std::error_code ec;
       for (const auto& f : {next.nffw(), next.design_json()})
         if (!fs::is_regular_file(f, ec)) throw StepFailure("build", fmt::format("nfp4build exited 0 but did not write {}", f.string()));
@@ -154,9 +208,13 @@ DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::o
       log << (previous ? fmt::format("# on a failure from here on, the previous design in {} is loaded again\n",
                                      state.current_dir().string())
                        : std::string("# on a failure from here on, the new design is unloaded again\n"));
-    if (!runner.executes()) log << "# if status reported a design loaded, it is unloaded first:\n";
-    if (loaded_before || !runner.executes()) rte.design_unload("load", o.load_timeout);
-    rte.design_load("load", next.nffw(), next.design_json(), next.user_config(), o.load_timeout);
+    if (reload_config) {
+      rte.run("load", {"config-reload", "-c", next.user_config().string()}, false, o.load_timeout);
+    } else {
+      if (!runner.executes()) log << "# if status reported a design loaded, it is unloaded first:\n";
+      if (loaded_before || !runner.executes()) rte.design_unload("load", o.load_timeout);
+      rte.design_load("load", next.nffw(), next.design_json(), next.user_config(), o.load_timeout);
+    }
 
     log << "-- verify\n";
     const auto diffs = rte.verify("verify", config);
@@ -181,9 +239,10 @@ DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::o
     record.deployed_at = utc_timestamp_now();
     record.edgep4_version = EDGEP4_VERSION;
     record.manifest = rendered.manifest;
+    record.build = build_options(o);
     state.commit(record);
-    log << fmt::format("ok: '{}' runs {} on RTE {}, verified ({})\n", o.switch_name, rendered.dir.string(),
-                       o.endpoint.str(), summary);
+    log << fmt::format("ok: '{}' runs {} on RTE {}, verified ({}{})\n", o.switch_name, rendered.dir.string(),
+                       o.endpoint.str(), summary, reload_config ? "; configuration reloaded, firmware kept" : "");
     return DeployResult{true, fmt::format("deployed and verified ({})", summary)};
   } catch (const InputError&) {
     state.discard();
@@ -193,7 +252,7 @@ DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::o
     if (!touched) {
       message += "\nThe switch was not changed.";
     } else {
-      message += "\n" + rollback(rte, tools, o, state, previous, loaded_before, log);
+      message += "\n" + rollback(rte, tools, o, state, previous, loaded_before, reload_config, log);
     }
     state.discard();
     throw RuntimeError(message);

@@ -34,6 +34,7 @@ nlohmann::json DeploymentRecord::to_json() const {
   j["edgep4_version"] = edgep4_version;
   j["bmv2_pid"] = bmv2_pid;
   j["manifest"] = manifest;
+  if (!build.is_null()) j["build"] = build;
   return j;
 }
 
@@ -49,6 +50,7 @@ DeploymentRecord DeploymentRecord::from_json(const nlohmann::json& j, const std:
   d.edgep4_version = r.get_string("edgep4_version", "");
   d.bmv2_pid = static_cast<int>(r.get_int("bmv2_pid", 0, 0));
   if (r.has("manifest")) d.manifest = r.at("manifest").raw();
+  if (r.has("build")) d.build = r.at("build").raw();
   return d;
 }
 

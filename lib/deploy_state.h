@@ -30,6 +30,9 @@ struct DeploymentRecord {
   std::string edgep4_version;
   int bmv2_pid = 0;           // simple_switch started by edgep4 (0: attached or agilio)
   nlohmann::json manifest;
+  // agilio: how the firmware in the slot was built ({"platform", "flags"}); a later deploy of
+  // the same program with the same build reuses it (config-reload instead of design-load).
+  nlohmann::json build;
   nlohmann::json to_json() const;
   static DeploymentRecord from_json(const nlohmann::json& j, const std::string& origin);
 };

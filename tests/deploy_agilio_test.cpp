@@ -74,7 +74,7 @@ TEST_F(AgilioDeploy, SuccessRunsBuildLoadVerifyInOrderAndRecordsTheDeployment) {
 
 TEST_F(AgilioDeploy, RedeployUnloadsTheRunningDesignFirst) {
   write_agilio_rendered(work / "a");
-  write_agilio_rendered(work / "b", sample_user_config(70));
+  write_agilio_rendered(work / "b", sample_user_config(70), "another program");
   ASSERT_EQ(fakes.run(deploy_args(work / "a")).exit_code, 0);
   fakes.clear_log();
   const auto r = fakes.run(deploy_args(work / "b"));
@@ -87,7 +87,7 @@ TEST_F(AgilioDeploy, RedeployUnloadsTheRunningDesignFirst) {
 
 TEST_F(AgilioDeploy, BuildFailureReportsTheCompilerErrorAndLeavesTheCardAlone) {
   write_agilio_rendered(work / "a");
-  write_agilio_rendered(work / "b", sample_user_config(70));
+  write_agilio_rendered(work / "b", sample_user_config(70), "another program");
   ASSERT_EQ(fakes.run(deploy_args(work / "a")).exit_code, 0);
   fakes.clear_log();
   fakes.set("FAKE_FAIL", "nfp4build");
@@ -105,7 +105,7 @@ TEST_F(AgilioDeploy, BuildFailureReportsTheCompilerErrorAndLeavesTheCardAlone) {
 
 TEST_F(AgilioDeploy, LoadFailureRestoresThePreviousDesign) {
   write_agilio_rendered(work / "a");
-  write_agilio_rendered(work / "b", sample_user_config(70));
+  write_agilio_rendered(work / "b", sample_user_config(70), "another program");
   ASSERT_EQ(fakes.run(deploy_args(work / "a")).exit_code, 0);
   fakes.clear_log();
   fakes.set("FAKE_FAIL", "rtecli:design-load#1");  // the new design fails, the restore succeeds
@@ -129,7 +129,7 @@ TEST_F(AgilioDeploy, LoadFailureRestoresThePreviousDesign) {
 
 TEST_F(AgilioDeploy, ReadBackMismatchFailsWithADiffAndRollsBack) {
   write_agilio_rendered(work / "a");
-  write_agilio_rendered(work / "b", sample_user_config(70));
+  write_agilio_rendered(work / "b", sample_user_config(70), "another program");
   ASSERT_EQ(fakes.run(deploy_args(work / "a")).exit_code, 0);
   fakes.set("FAKE_CORRUPT", "once");
   const auto r = fakes.run(deploy_args(work / "b"));
@@ -143,6 +143,69 @@ TEST_F(AgilioDeploy, ReadBackMismatchFailsWithADiffAndRollsBack) {
   EXPECT_NE(r.err.find("rolled back: the previous design"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("and verified"), std::string::npos) << r.err;
   EXPECT_EQ(loaded_threshold(), "50");
+}
+
+// Same main.p4 and plugin.c, same build options, only user_config.json differs: no build, no
+// design-load (tens of seconds, the datapath restarts), just config-reload and the read-back.
+TEST_F(AgilioDeploy, ConfigurationChangeReloadsTheConfigurationAndKeepsTheFirmware) {
+  write_agilio_rendered(work / "a");
+  write_agilio_rendered(work / "b", sample_user_config(70));
+  ASSERT_EQ(fakes.run(deploy_args(work / "a")).exit_code, 0);
+  const auto firmware = fakes.rte(rte.port())["design"];
+  fakes.clear_log();
+  const auto r = fakes.run(deploy_args(work / "b"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto expected = expected_deploy_calls(false);
+  const std::string rtecli = "rtecli -r 127.0.0.1 -p " + std::to_string(rte.port());
+  const std::string pending = "<root>/edgep4-state/agilio/127.0.0.1_" + std::to_string(rte.port()) + "/pending";
+  expected.erase(expected.begin() + 1, expected.begin() + 3);  // nfp4build, design-load
+  expected.insert(expected.begin() + 1, rtecli + " config-reload -c " + pending + "/rendered/user_config.json");
+  EXPECT_EQ(call_lines(fakes), expected);
+  EXPECT_NE(r.out.find("configuration reloaded, firmware kept"), std::string::npos) << r.out;
+  EXPECT_EQ(loaded_threshold(), "70");
+  EXPECT_EQ(fakes.rte(rte.port())["design"], firmware);
+  // The new slot carries the firmware, so a later rollback to it can load it.
+  EXPECT_TRUE(fs::is_regular_file(slot() / "current" / "edgep4.nffw"));
+  EXPECT_TRUE(fs::is_regular_file(slot() / "current" / "pif" / "pif_design.json"));
+  EXPECT_EQ(nlohmann::json::parse(slurp(slot() / "current" / "deployment.json"))["source_dir"], (work / "b").string());
+}
+
+TEST_F(AgilioDeploy, FullReloadOrOtherBuildOptionsBuildAndLoadAgain) {
+  write_agilio_rendered(work / "a");
+  write_agilio_rendered(work / "b", sample_user_config(70));
+  ASSERT_EQ(fakes.run(deploy_args(work / "a")).exit_code, 0);
+  fakes.clear_log();
+  auto args = deploy_args(work / "b");
+  args.push_back("--full-reload");
+  ASSERT_EQ(fakes.run(args).exit_code, 0);
+  EXPECT_EQ(call_lines(fakes), expected_deploy_calls(true));
+
+  fakes.clear_log();
+  args = deploy_args(work / "a");
+  args.push_back("--build-flag=-DPIF_PLUGIN_INIT");
+  ASSERT_EQ(fakes.run(args).exit_code, 0);
+  const auto calls = call_lines(fakes);
+  ASSERT_GT(calls.size(), 2u);
+  EXPECT_EQ(calls[1].rfind("nfp4build ", 0), 0u) << calls[1];
+  EXPECT_EQ(loaded_threshold(), "50");
+}
+
+TEST_F(AgilioDeploy, ConfigurationReloadThatDoesNotVerifyReloadsThePreviousConfiguration) {
+  write_agilio_rendered(work / "a");
+  write_agilio_rendered(work / "b", sample_user_config(70));
+  ASSERT_EQ(fakes.run(deploy_args(work / "a")).exit_code, 0);
+  fakes.clear_log();
+  fakes.set("FAKE_CORRUPT", "once");
+  const auto r = fakes.run(deploy_args(work / "b"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("step 'verify' failed"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("rolled back: the previous configuration (rendered from " + (work / "a").string()),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("verified; the firmware was not changed"), std::string::npos) << r.err;
+  for (const auto& line : call_lines(fakes)) EXPECT_EQ(line.find("design-"), std::string::npos) << line;
+  EXPECT_EQ(loaded_threshold(), "50");
+  EXPECT_EQ(nlohmann::json::parse(slurp(slot() / "current" / "deployment.json"))["source_dir"], (work / "a").string());
 }
 
 TEST_F(AgilioDeploy, FailureWithNoEarlierDeploymentUnloadsTheFailedDesign) {

@@ -192,9 +192,12 @@ inline nlohmann::json sample_user_config(int threshold = 50) {
   })");
 }
 
-inline void write_agilio_rendered(const std::filesystem::path& dir, const nlohmann::json& user_config = sample_user_config()) {
+// `program` stands for main.p4's contents: deploys of the same program with another
+// user_config.json only reload the configuration.
+inline void write_agilio_rendered(const std::filesystem::path& dir, const nlohmann::json& user_config = sample_user_config(),
+                                  const std::string& program = "hand-written test design") {
   std::filesystem::create_directories(dir);
-  write_text(dir / "main.p4", "#include <core.p4>\n#include <v1model.p4>\n// hand-written test design\n");
+  write_text(dir / "main.p4", "#include <core.p4>\n#include <v1model.p4>\n// " + program + "\n");
   write_text(dir / "plugin.c", "#include <pif_plugin.h>\nint pif_plugin_edge_sensors(EXTRACTED_HEADERS_T *h, MATCH_DATA_T *m) { return PIF_PLUGIN_RETURN_FORWARD; }\n");
   write_text(dir / "user_config.json", user_config.dump(2));
   write_text(dir / "edgep4.lua", "-- dissector\n");
