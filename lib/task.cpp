@@ -227,7 +227,31 @@ std::size_t task_bmv2(const TaskOptions& o, ProcessRunner& runner, std::ostream&
   for (const auto& c : plan.changes) lines.push_back(cli_line(c, handle_of(c.kind == CliChange::Kind::modify ? *c.before : c.entry)));
 
   log << "-- apply\n";
-  const auto out = session("apply", lines);
+  std::vector<std::string> out;
+  try {
+    out = session("apply", lines);
+  } catch (const std::exception& e) {
+    // The session died: which lines ran is unknown. Only a read-back can say what the
+    // switch holds; undoing blindly could delete entries that were never added.
+    std::string message = e.what();
+    try {
+      std::vector<std::string> diffs;
+      const auto check = session("rollback", dumps);
+      for (std::size_t i = 0; i < tables.size(); ++i) {
+        const auto d = diff_cli_table(tables[i], deployed, parse_table_dump(check[i], "table_dump " + tables[i]));
+        diffs.insert(diffs.end(), d.begin(), d.end());
+      }
+      message += diffs.empty() ? std::string("\nnothing was applied: the switch runs the recorded configuration (verified)")
+                               : fmt::format("\nTHE SWITCH STATE IS UNKNOWN: it differs from the recorded configuration:"
+                                             "\n  {}\nredeploy with edgep4 deploy",
+                                             fmt::join(diffs, "\n  "));
+    } catch (const std::exception& r) {
+      message += fmt::format("\nTHE SWITCH STATE IS UNKNOWN: it could not be read back ({}); redeploy with edgep4 deploy",
+                             r.what());
+    }
+    state.discard();
+    throw RuntimeError(message);
+  }
   std::vector<std::size_t> done;
   std::string first_error;
   for (std::size_t i = 0; i < plan.changes.size(); ++i) {
@@ -263,12 +287,22 @@ std::size_t task_bmv2(const TaskOptions& o, ProcessRunner& runner, std::ostream&
       undo.push_back(cli_line(inv, handle_of(inv.kind == CliChange::Kind::modify ? *inv.before : inv.entry)));
     }
     try {
-      const auto undone = session("rollback", undo);
       std::vector<std::string> problems;
-      for (std::size_t i = 0; i < undo.size(); ++i)
-        if (auto err = cli_error(undone[i])) problems.push_back(undo[i] + ": " + *err);
+      if (!undo.empty()) {
+        const auto undone = session("rollback", undo);
+        for (std::size_t i = 0; i < undo.size(); ++i)
+          if (auto err = cli_error(undone[i])) problems.push_back(undo[i] + ": " + *err);
+      }
+      if (problems.empty() && runner.executes()) {
+        const auto check = session("rollback", dumps);
+        for (std::size_t i = 0; i < tables.size(); ++i) {
+          const auto d = diff_cli_table(tables[i], deployed, parse_table_dump(check[i], "table_dump " + tables[i]));
+          problems.insert(problems.end(), d.begin(), d.end());
+        }
+      }
       failure += problems.empty()
-                     ? fmt::format("\nrolled back: {} change{} undone; the switch runs the recorded configuration again",
+                     ? fmt::format("\nrolled back: {} change{} undone; the switch runs the recorded configuration again "
+                                   "(verified)",
                                    done.size(), done.size() == 1 ? "" : "s")
                      : fmt::format("\nROLLBACK INCOMPLETE:\n  {}\nredeploy with edgep4 deploy", fmt::join(problems, "\n  "));
     } catch (const std::exception& r) {

@@ -8,6 +8,7 @@
 # N-th (default: every) invocation of TOOL whose arguments contain WORD.
 # $FAKE_CORRUPT=1 makes read-backs report one value off by one (a verify mismatch);
 # $FAKE_CORRUPT=once does so for the first read-back only.
+# $FAKE_CLI_DIE=CMD makes a simple_switch_CLI session that contains CMD exit 1 untouched.
 #
 # Output shapes follow the real tools: rtecli -j prints the RTE Thrift structures as JSON
 # (match/actions as JSON text); simple_switch_CLI prints "RuntimeCmd: " prompts, table_dump
@@ -324,6 +325,10 @@ def simple_switch_CLI():
     if not reachable("127.0.0.1", port):
         print("Could not connect to thrift client on port %d" % port)
         print("Make sure the switch is running and that you have the right port")
+        sys.exit(1)
+    die = os.environ.get("FAKE_CLI_DIE")  # a session with this command dies before it runs anything
+    if die and any(l.split()[:1] == [die] for l in text.splitlines()):
+        sys.stderr.write("TTransportException: Could not connect to 127.0.0.1:%d\n" % port)
         sys.exit(1)
     st = bmv2_state(port)
     out = ["Obtaining JSON from switch...", "Done", "Control utility for runtime P4 table manipulation"]

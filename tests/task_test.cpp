@@ -215,25 +215,40 @@ TEST(AgilioTaskPose, ReplacingThePoseTableEditsExactlyTheChangedRules) {
   EXPECT_EQ(rules_by_name(fakes.rte(rte.port())["tables"][table]["rules"]), new_rules);
 }
 
-TEST(Bmv2Task, ThresholdChangeIsOneTableModifyByHandle) {
+class Bmv2Task : public ::testing::Test {
+ protected:
   FakeToolchain fakes;
   ScratchDir work;
-  const int port = unused_loopback_port();
-  write_text(work / "tasks.json", operator_tasks().dump(2));
-  ASSERT_EQ(run_edgep4({"render", "--tasks", (work / "tasks.json").string(), "--target", "bmv2", "--out",
-                        (work / "rendered").string()}).exit_code, 0);
-  const std::string ep = "127.0.0.1:" + std::to_string(port);
-  const auto d = fakes.run({"deploy", "--target", "bmv2", "--dir", (work / "rendered").string(), "--rte", ep, "-i",
-                            "0@veth0", "--state-dir", fakes.deploy_state().string()});
-  const auto record = fakes.deploy_state() / "bmv2" / ("127.0.0.1_" + std::to_string(port)) / "current" / "deployment.json";
-  ASSERT_EQ(d.exit_code, 0) << d.err << d.out;
-  const int pid = nlohmann::json::parse(slurp(record)).value("bmv2_pid", 0);
-  fakes.clear_log();
+  int port = unused_loopback_port();
+  std::string ep = "127.0.0.1:" + std::to_string(port);
+  int pid = 0;
+
+  void SetUp() override {
+    write_text(work / "tasks.json", operator_tasks().dump(2));
+    ASSERT_EQ(run_edgep4({"render", "--tasks", (work / "tasks.json").string(), "--target", "bmv2", "--out",
+                          (work / "rendered").string()}).exit_code, 0);
+    const auto d = fakes.run({"deploy", "--target", "bmv2", "--dir", (work / "rendered").string(), "--rte", ep, "-i",
+                              "0@veth0", "--state-dir", fakes.deploy_state().string()});
+    ASSERT_EQ(d.exit_code, 0) << d.err << d.out;
+    const auto record = fakes.deploy_state() / "bmv2" / ("127.0.0.1_" + std::to_string(port)) / "current" / "deployment.json";
+    pid = nlohmann::json::parse(slurp(record)).value("bmv2_pid", 0);
+    fakes.clear_log();
+  }
+  void TearDown() override {
+    if (pid > 0) ::kill(pid, SIGTERM);
+  }
+
+  CommandResult task(const nlohmann::json& tasks) {
+    write_text(work / "new.json", tasks.dump(2));
+    return fakes.run({"task", "--target", "bmv2", "--tasks", (work / "new.json").string(), "--rte", ep, "--state-dir",
+                      fakes.deploy_state().string()});
+  }
+};
+
+TEST_F(Bmv2Task, ThresholdChangeIsOneTableModifyByHandle) {
   auto t = operator_tasks();
   t["bindings"][0]["threshold_mm"] = 1.0;
-  write_text(work / "new.json", t.dump(2));
-  const auto r = fakes.run({"task", "--target", "bmv2", "--tasks", (work / "new.json").string(), "--rte", ep,
-                            "--state-dir", fakes.deploy_state().string()});
+  const auto r = task(t);
   EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
   const auto calls = fakes.calls();
   ASSERT_EQ(calls.size(), 3u);  // read (dump), apply, verify (dump)
@@ -241,7 +256,44 @@ TEST(Bmv2Task, ThresholdChangeIsOneTableModifyByHandle) {
       << calls[1].stdin_text;
   EXPECT_EQ(std::count(calls[1].stdin_text.begin(), calls[1].stdin_text.end(), '\n'), 1);
   EXPECT_NE(calls[1].stdin_text.find(" 100 "), std::string::npos) << calls[1].stdin_text;
-  if (pid > 0) ::kill(pid, SIGTERM);
+}
+
+// simple_switch_CLI carries on after a rejected line, so the changes before and after it
+// did apply: all of those are undone, and the read-back shows the recorded tables again.
+TEST_F(Bmv2Task, RejectedChangeUndoesTheOthersAndVerifiesTheRollback) {
+  const auto before = fakes.bmv2(port)["tables"];
+  auto t = operator_tasks();
+  t["bindings"][0]["threshold_mm"] = 1.0;  // a table_modify: the fake rejects it
+  t["bindings"][1]["tid"] = 3;             // a table_delete and a table_add: both apply
+  fakes.set("FAKE_FAIL", "simple_switch_CLI:table_modify#1");
+  const auto r = task(t);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.err.find("step 'apply' failed: simple_switch_CLI rejected 'table_modify "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("rolled back: 2 changes undone; the switch runs the recorded configuration again (verified)"),
+            std::string::npos)
+      << r.err;
+  // Same entries (handles may differ after a delete + add: compare by content).
+  const auto entries = [](const nlohmann::json& tables) {
+    std::multiset<std::string> out;
+    for (auto t = tables.begin(); t != tables.end(); ++t)
+      for (const auto& e : t.value()) out.insert(t.key() + " " + e.dump());
+    return out;
+  };
+  EXPECT_EQ(entries(fakes.bmv2(port)["tables"]), entries(before));
+}
+
+TEST_F(Bmv2Task, ASessionThatDiesIsCheckedByReadBackAndNothingIsUndoneBlindly) {
+  auto t = operator_tasks();
+  t["bindings"][0]["threshold_mm"] = 1.0;
+  fakes.set("FAKE_CLI_DIE", "table_modify");
+  const auto r = task(t);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.err.find("step 'apply' failed: simple_switch_CLI exited with code 1"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nothing was applied: the switch runs the recorded configuration (verified)"), std::string::npos)
+      << r.err;
+  const auto calls = fakes.calls();
+  ASSERT_EQ(calls.size(), 3u);  // read, the apply that died, the read-back
+  EXPECT_EQ(calls[2].stdin_text.rfind("table_dump ", 0), 0u) << calls[2].stdin_text;
 }
 
 }  // namespace
