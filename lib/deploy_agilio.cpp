@@ -93,7 +93,7 @@ std::string rollback(RteClient& rte, const AgilioTools& tools, const DeployOptio
       // when even that does not verify, the full reload below still can.
       try {
         rte.run("rollback", {"config-reload", "-c", prev.user_config().string()}, false, o.load_timeout);
-        if (rte.verify("rollback", load_rte_config(prev.user_config())).empty())
+        if (rte.verify("rollback", load_rte_config(prev.user_config()), RteClient::Registers::note_changes).empty())
           return fmt::format("rolled back: the previous configuration (rendered from {}, deployed {}) is reloaded on "
                              "RTE {} and verified; the firmware was not changed",
                              previous->source_dir, previous->deployed_at, o.endpoint.str());
@@ -103,7 +103,7 @@ std::string rollback(RteClient& rte, const AgilioTools& tools, const DeployOptio
     }
     if (restorable) {
       rte.design_load("rollback", prev.nffw(), prev.design_json(), prev.user_config(), o.load_timeout);
-      const auto diffs = rte.verify("rollback", load_rte_config(prev.user_config()));
+      const auto diffs = rte.verify("rollback", load_rte_config(prev.user_config()), RteClient::Registers::note_changes);
       if (!diffs.empty())
         return fmt::format("ROLLBACK INCOMPLETE: the previous design (rendered from {}, deployed {}) was loaded again, "
                            "but its read-back differs:\n  {}\n{}",
@@ -217,7 +217,9 @@ DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::o
     }
 
     log << "-- verify\n";
-    const auto diffs = rte.verify("verify", config);
+    std::vector<std::string> notes;
+    const auto diffs = rte.verify("verify", config, RteClient::Registers::note_changes, &notes);
+    for (const auto& n : notes) log << "# note: " << n << "\n";
     if (!diffs.empty())
       throw StepFailure("verify", fmt::format("{} difference{} between {} and what RTE {} reports:\n  {}", diffs.size(),
                                               diffs.size() == 1 ? "" : "s", rendered.file("user_config.json").string(),

@@ -38,7 +38,8 @@ void RteClient::design_unload(const std::string& step, std::chrono::milliseconds
   run(step, {"design-unload"}, false, timeout);
 }
 
-std::vector<std::string> RteClient::verify(const std::string& step, const RteConfig& config) {
+std::vector<std::string> RteClient::verify(const std::string& step, const RteConfig& config, Registers registers,
+                                           std::vector<std::string>* notes) {
   std::vector<std::string> diffs;
   const bool loaded = is_loaded(step);
   if (runner_.executes() && !loaded) diffs.push_back("status: the RTE reports no design loaded (is_loaded false)");
@@ -58,15 +59,19 @@ std::vector<std::string> RteClient::verify(const std::string& step, const RteCon
     const auto d = diff_rte_table(table, read);
     diffs.insert(diffs.end(), d.begin(), d.end());
   }
+  if (registers == Registers::skip) return diffs;
   for (const auto& reg : config.registers) {
     const std::string want = canonical_value(reg.value);
     for (unsigned i = reg.index; i < reg.index + reg.count; ++i) {
       const auto r = run(step, {"registers", "get", "-r", reg.name, "-i", std::to_string(i)}, true);
       if (!runner_.executes()) continue;
       const auto values = parse_rte_register_values(r.out, fmt::format("rtecli registers get -r {} -i {}", reg.name, i));
-      if (values.empty() || values.front() != want)
-        diffs.push_back(fmt::format("register {}[{}]: expected {}, read back {}", reg.name, i, want,
-                                    values.empty() ? std::string("nothing") : values.front()));
+      if (values.empty())
+        diffs.push_back(fmt::format("register {}[{}]: read back nothing", reg.name, i));
+      else if (values.front() != want && notes)
+        notes->push_back(fmt::format("register {}[{}] reads {}, not its initial {}: the data plane has written it "
+                                     "since the load",
+                                     reg.name, i, values.front(), want));
     }
   }
   return diffs;

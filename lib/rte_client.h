@@ -30,8 +30,18 @@ class RteClient {
                    const std::filesystem::path& config, std::chrono::milliseconds timeout);
   void design_unload(const std::string& step, std::chrono::milliseconds timeout);
 
-  // Reads back everything `config` sets and lists the differences (empty in a dry run).
-  std::vector<std::string> verify(const std::string& step, const RteConfig& config);
+  // The registers user_config.json initialises are the data plane's state (the tremor
+  // filter's last position): traffic rewrites them from the first packet after a load, so
+  // a value other than the initial one proves nothing about the load.
+  enum class Registers {
+    note_changes,  // read every index: unreadable is a difference, a changed value a note
+    skip,          // not read (task: rule edits never touch registers)
+  };
+
+  // Reads back everything `config` sets and lists the differences (empty in a dry run);
+  // register values that moved since the load go to `notes` when given.
+  std::vector<std::string> verify(const std::string& step, const RteConfig& config, Registers registers,
+                                  std::vector<std::string>* notes = nullptr);
 
  private:
   ProcessRunner& runner_;

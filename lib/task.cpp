@@ -127,7 +127,7 @@ std::size_t task_agilio(const TaskOptions& o, ProcessRunner& runner, std::ostrea
     state.begin();
   }
   // The switch must still hold what was recorded, or the diff would be against fiction.
-  const auto drift = rte.verify("reach", deployed);
+  const auto drift = rte.verify("reach", deployed, RteClient::Registers::skip);
   if (!drift.empty())
     throw StepFailure("reach", fmt::format("the switch no longer matches the recorded deployment ({}):\n  {}\nRedeploy "
                                            "with edgep4 deploy. Nothing was changed.",
@@ -140,7 +140,7 @@ std::size_t task_agilio(const TaskOptions& o, ProcessRunner& runner, std::ostrea
       applied.push_back(c);
     }
     log << "-- verify\n";
-    const auto diffs = rte.verify("verify", wanted);
+    const auto diffs = rte.verify("verify", wanted, RteClient::Registers::skip);
     if (!diffs.empty())
       throw StepFailure("verify", fmt::format("{} difference{} after the changes:\n  {}", diffs.size(),
                                               diffs.size() == 1 ? "" : "s", fmt::join(diffs, "\n  ")));
@@ -149,7 +149,7 @@ std::size_t task_agilio(const TaskOptions& o, ProcessRunner& runner, std::ostrea
     std::string message = e.what();
     try {
       for (auto it = applied.rbegin(); it != applied.rend(); ++it) rte.run("rollback", it->inverse().rtecli_args(), false);
-      const auto back = rte.verify("rollback", deployed);
+      const auto back = rte.verify("rollback", deployed, RteClient::Registers::skip);
       message += back.empty() ? fmt::format("\nrolled back: {} change{} undone; the switch runs the recorded configuration "
                                             "again (verified)",
                                             applied.size(), applied.size() == 1 ? "" : "s")

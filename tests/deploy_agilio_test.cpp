@@ -208,6 +208,20 @@ TEST_F(AgilioDeploy, ConfigurationReloadThatDoesNotVerifyReloadsThePreviousConfi
   EXPECT_EQ(nlohmann::json::parse(slurp(slot() / "current" / "deployment.json"))["source_dir"], (work / "a").string());
 }
 
+// Packets arrive from the moment the design is loaded, and the tremor filter's registers
+// change with them: a register that reads other than its initial value is reported, and
+// the deploy still verifies (the tables are what decide it).
+TEST_F(AgilioDeploy, RegistersTheDataPlaneRewroteAreANoteNotAFailure) {
+  write_agilio_rendered(work / "a");
+  fakes.set("FAKE_TRAFFIC", "1");
+  const auto r = fakes.run(deploy_args(work / "a"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("# note: register old_x[0] reads 5, not its initial 0: the data plane has written it"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("verified (2 tables, 3 rules, 1 register setting)"), std::string::npos) << r.out;
+}
+
 TEST_F(AgilioDeploy, FailureWithNoEarlierDeploymentUnloadsTheFailedDesign) {
   write_agilio_rendered(work / "b");
   fakes.set("FAKE_CORRUPT", "1");

@@ -8,6 +8,7 @@
 # N-th (default: every) invocation of TOOL whose arguments contain WORD.
 # $FAKE_CORRUPT=1 makes read-backs report one value off by one (a verify mismatch);
 # $FAKE_CORRUPT=once does so for the first read-back only.
+# $FAKE_TRAFFIC=1 makes rtecli register reads return values the data plane wrote since the load.
 # $FAKE_CLI_DIE=CMD makes a simple_switch_CLI session that contains CMD exit 1 untouched.
 #
 # Output shapes follow the real tools: rtecli -j prints the RTE Thrift structures as JSON
@@ -246,7 +247,8 @@ def rtecli():
         values = st["registers"][name]
         if rest and rest[0] == "get":
             i = int(option(rest, "-i") or 0)
-            v = values[i] + (1 if corrupt() else 0)
+            # $FAKE_TRAFFIC: packets flowed since the load and the data plane wrote the register.
+            v = values[i] + (1 if corrupt() else 0) + (5 if os.environ.get("FAKE_TRAFFIC") else 0)
             print(json.dumps(["0x%08x" % v]))
         elif rest and rest[-1] == "set":
             i, n = int(option(rest, "-i") or 0), int(option(rest, "-c") or 1)

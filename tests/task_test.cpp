@@ -102,6 +102,19 @@ TEST_F(AgilioTask, FailureHalfwayUndoesTheAppliedChanges) {
   EXPECT_EQ(fakes.rte(rte.port())["tables"], before);
 }
 
+// The switch has been forwarding: its tremor registers hold live positions. That is not
+// drift from the recorded deployment, and a threshold change still goes through.
+TEST_F(AgilioTask, ARunningSwitchWhoseRegistersMovedStillTakesAChange) {
+  fakes.set("FAKE_TRAFFIC", "1");
+  auto t = operator_tasks();
+  t["bindings"][0]["threshold_mm"] = 1.0;
+  const auto r = task(t);
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_EQ(mutations(), (std::vector<std::string>{"edit tremor"}));
+  for (const auto& c : fakes.calls())
+    EXPECT_EQ(std::find(c.argv.begin(), c.argv.end(), "registers"), c.argv.end()) << "task read a register";
+}
+
 TEST_F(AgilioTask, DryRunListsTheChangesAndRunsNothing) {
   auto t = operator_tasks();
   t["bindings"][0]["threshold_mm"] = 1.0;
