@@ -18,6 +18,13 @@ const TelemetryClock& AnalyzeConfig::clock_for(const std::filesystem::path& capt
   return clock;
 }
 
+std::optional<TelemetryClock> AnalyzeConfig::configured_clock_for(const std::filesystem::path& capture) const {
+  for (const auto& [key, c] : capture_clocks)
+    if (key == capture.string() || key == capture.filename().string()) return c;
+  if (clock_configured) return clock;
+  return std::nullopt;
+}
+
 namespace {
 
 AnalyzeConfig parse_root(const JsonField& root) {
@@ -31,7 +38,10 @@ AnalyzeConfig parse_root(const JsonField& root) {
     if (c.decode.udp_ports.empty()) ports->fail("must list at least one port");
   }
   c.decode.fsr_cells = static_cast<unsigned>(root.get_int("fsr_cells", c.decode.fsr_cells, 0, wire::kMaxFsrCells));
-  if (auto clock = root.find("clock")) c.clock = parse_telemetry_clock(*clock);
+  if (auto clock = root.find("clock")) {
+    c.clock = parse_telemetry_clock(*clock);
+    c.clock_configured = true;
+  }
   if (auto captures = root.find("captures")) {
     for (const auto& key : captures->keys()) {
       const JsonField entry = captures->at(key);

@@ -2,6 +2,7 @@
 // Configuration of `edgep4 analyze` (docs/analyze.md, "Configuration file").
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -17,7 +18,11 @@ struct AnalyzeConfig {
   std::string source = "(defaults)";  // file it came from, for messages and the report
   DecodeOptions decode;               // UDP ports (destination) and FSR cell count
   ClassRules classes;
-  TelemetryClock clock;               // for captures without their own entry
+  // The clock of captures without their own entry. When the file sets none, each frame's
+  // telemetry.flags says which clock it was stamped with, and `clock` (ns) is only the
+  // fallback for frames that do not say.
+  TelemetryClock clock;
+  bool clock_configured = false;
   std::vector<std::pair<std::string, TelemetryClock>> capture_clocks;  // key: path as given, or file name
   std::uint64_t nominal_period_ns = 1000000;  // sender's SID period: the paper's 1 kHz
   std::uint64_t max_residence_ns = 1000000000;  // longer "residences" are counted as implausible
@@ -25,6 +30,8 @@ struct AnalyzeConfig {
 
   AnalyzeConfig();
   const TelemetryClock& clock_for(const std::filesystem::path& capture) const;
+  // The clock the configuration fixes for `capture`, if it fixes one.
+  std::optional<TelemetryClock> configured_clock_for(const std::filesystem::path& capture) const;
 };
 
 AnalyzeConfig load_analyze_config(const std::filesystem::path& file);

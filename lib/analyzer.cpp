@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <bitset>
 #include <cmath>
 
@@ -127,7 +128,33 @@ struct Analyzer::Shared {
 
 struct Analyzer::Capture {
   CaptureReport report;
-  TelemetryClock clock;
+  std::optional<TelemetryClock> configured_clock;  // wins over what the frames state
+  TelemetryClock unstated_clock;                   // frames that state no clock
+  std::array<TelemetryClock, wire::kTelemetryClockKinds> stated_clocks;
+  std::array<std::uint64_t, wire::kTelemetryClockKinds> frames_by_clock{};
+
+  const TelemetryClock& clock_of(std::uint16_t flags) {
+    if (configured_clock) return *configured_clock;
+    const auto kind = wire::telemetry_clock_of(flags);
+    ++frames_by_clock[static_cast<std::size_t>(kind)];
+    return kind == wire::TelemetryClockKind::unstated ? unstated_clock : stated_clocks[static_cast<std::size_t>(kind)];
+  }
+  // "agilio_mac (…), stated by the frames"; several clocks are listed with their counts.
+  std::string describe_clock() const {
+    if (configured_clock) return configured_clock->describe();
+    std::vector<std::pair<std::uint64_t, std::string>> seen;
+    for (std::size_t k = 0; k < frames_by_clock.size(); ++k) {
+      if (!frames_by_clock[k]) continue;
+      seen.emplace_back(frames_by_clock[k], k == static_cast<std::size_t>(wire::TelemetryClockKind::unstated)
+                                                ? unstated_clock.describe() + ", not stated by the frames"
+                                                : stated_clocks[k].describe() + ", stated by the frames");
+    }
+    if (seen.empty()) return "none (no telemetry)";
+    if (seen.size() == 1) return seen.front().second;
+    std::string out;
+    for (const auto& [frames, what] : seen) out += fmt::format("{}{} frames: {}", out.empty() ? "" : "; ", frames, what);
+    return out;
+  }
   FrameSource* source = nullptr;
   std::uint64_t file_size = 0;
   std::vector<std::unique_ptr<Stream>> streams;
@@ -173,8 +200,13 @@ Analyzer::Capture& Analyzer::start(FrameSource& source, const std::filesystem::p
   auto c = std::make_unique<Capture>();
   c->report.file = source.name();
   c->report.role = role;
-  c->clock = config_.clock_for(clock_key);
-  c->report.clock = c->clock.describe();
+  c->configured_clock = config_.configured_clock_for(clock_key);
+  c->unstated_clock = config_.clock;
+  c->stated_clocks[static_cast<std::size_t>(wire::TelemetryClockKind::ns)] = TelemetryClock::defaults_for(ClockFormat::ns);
+  c->stated_clocks[static_cast<std::size_t>(wire::TelemetryClockKind::bmv2_us)] =
+      TelemetryClock::defaults_for(ClockFormat::bmv2_us);
+  c->stated_clocks[static_cast<std::size_t>(wire::TelemetryClockKind::agilio_mac)] =
+      TelemetryClock::defaults_for(ClockFormat::agilio_mac);
   c->source = &source;
   c->path_length.emplace(config_.scales);
   if (auto* pcap = dynamic_cast<PcapReader*>(&source)) c->file_size = pcap->file_size();
@@ -237,7 +269,7 @@ FrameResult process_frame(Analyzer::Capture& c, std::size_t capture_index, const
     if (!telemetry_version_known(d.telemetry)) {
       ++r.unknown_telemetry_version;
     } else {
-      auto ns = c.clock.residence_ns(d.telemetry.ingress_ts, d.telemetry.egress_ts);
+      auto ns = c.clock_of(d.telemetry.flags).residence_ns(d.telemetry.ingress_ts, d.telemetry.egress_ts);
       if (!ns || *ns > config.max_residence_ns) {
         ++r.implausible_residence;
       } else {
@@ -363,6 +395,7 @@ AnalysisReport Analyzer::finish() {
 
   for (const auto& c : captures_) {
     rep.captures.push_back(c->report);
+    rep.captures.back().clock = c->describe_clock();
     rep.decoded_frames += c->report.decoded;
   }
   for (TrafficClass cls : kTrafficClasses) {

@@ -55,9 +55,10 @@ std::pair<std::string, std::string> telemetry_source(wire::TelemetryField f, Ren
     case TelemetryField::ingress_port: return {"meta.edge.ingress_port", "ingress port"};
     case TelemetryField::egress_port: return {"standard_metadata.egress_port", "egress port"};
     case TelemetryField::flags:
-      return {fmt::format("TELEMETRY_VERSION_BITS | ((bit<16>)meta.edge.task_kind << {}) | meta.edge.tel_flags",
+      return {fmt::format("TELEMETRY_VERSION_BITS | TELEMETRY_CLOCK_BITS | ((bit<16>)meta.edge.task_kind << {}) | "
+                          "meta.edge.tel_flags",
                           wire::kTelemetryTaskShift),
-              "version, task kind, FLAG_* bits"};
+              "version, clock, task kind, FLAG_* bits"};
   }
   throw RuntimeError(fmt::format("render: no telemetry source for field {}", static_cast<unsigned>(f)));
 }
@@ -237,6 +238,10 @@ json program_template_data(const TaskConfig& c, RenderTarget target) {
                      {"no_tool", status_bits(wire::GripStatus::no_tool)},
                      {"corrected", status_bits(wire::GripStatus::corrected)}};
   p4["drop_call"] = agilio ? "mark_to_drop()" : "mark_to_drop(standard_metadata)";
+  // The clock telemetry_source() reads, stated in telemetry.flags for `analyze`.
+  const auto clock = agilio ? wire::TelemetryClockKind::agilio_mac : wire::TelemetryClockKind::bmv2_us;
+  p4["telemetry_clock_bits"] = hex16(static_cast<unsigned>(clock) << wire::kTelemetryClockShift);
+  p4["telemetry_clock_name"] = agilio ? "agilio_mac: MAC clock, seconds 63:32, nanoseconds 31:0" : "bmv2_us: microseconds";
   p4["task_table_size"] = unsigned{wire::kTaskIdMask} + 1;
   // Every pair plus the specials (gen-table's count), rounded up to a square for headroom.
   p4["pose_table_size"] = std::max(cells * cells, 2u);

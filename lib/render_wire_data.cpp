@@ -65,6 +65,11 @@ json children_of(std::string_view header, std::string_view field) {
     for (TaskKind k : {TaskKind::forward, TaskKind::pose_correction, TaskKind::tremor_suppression})
       kinds.push_back(value_name(static_cast<unsigned>(k), task_kind_label(k)));
     children.push_back(subfield("telemetry.flags.version", "version", 0xFFFFu & (0xFu << kTelemetryVersionShift)));
+    json clocks = json::array();
+    for (TelemetryClockKind k : {TelemetryClockKind::unstated, TelemetryClockKind::ns, TelemetryClockKind::bmv2_us,
+                                 TelemetryClockKind::agilio_mac})
+      clocks.push_back(value_name(static_cast<unsigned>(k), telemetry_clock_name(k)));
+    children.push_back(subfield("telemetry.flags.clock", "clock", 0xFu << kTelemetryClockShift, clocks));
     children.push_back(subfield("telemetry.flags.task_kind", "task kind", 0xFu << kTelemetryTaskShift, kinds));
     children.push_back(subfield("telemetry.flags.clone", "pose-correction clone", kFlagClone));
     children.push_back(subfield("telemetry.flags.forced_buttons", "forwarded: buttons changed", kFlagForcedButtons));

@@ -98,7 +98,7 @@ void SwitchModel::emit(const IngressFrame& in, const CoordinateMetadata& m, std:
   t.packet_length = static_cast<std::uint16_t>(std::min<std::uint32_t>(ingress_length, 0xFFFF));
   t.ingress_port = in.ingress_port;
   t.egress_port = port;
-  t.flags = wire::telemetry_flags(decision_.task, flags);
+  t.flags = wire::telemetry_flags(decision_.task, flags, wire::TelemetryClockKind::ns);  // the model stamps ns
   encode_telemetry(t, payload.subspan(header));
   refresh_lengths_after_payload_change(out, udp, header + wire::kTelemetryBytes);
 

@@ -87,7 +87,7 @@ inline constexpr std::array<FieldSpec, 6> kTelemetryFields{{
     {"packet_length", 16, false, "frame length at ingress in bytes, without FCS and telemetry"},
     {"ingress_port", 16, false, "ingress port number"},
     {"egress_port", 16, false, "egress port number"},
-    {"flags", 16, false, "bits 15..12 version, 7..4 task kind, 3..0 flags"},
+    {"flags", 16, false, "bits 15..12 version, 11..8 clock, 7..4 task kind, 3..0 flags"},
 }};
 
 constexpr unsigned telemetry_field_offset(TelemetryField f) {
@@ -106,9 +106,31 @@ enum class TaskKind : std::uint16_t { forward = 0, pose_correction = 1, tremor_s
 inline constexpr std::uint16_t kFlagClone = 1u << 0;           // pose-correction clone sent to the robot
 inline constexpr std::uint16_t kFlagForcedButtons = 1u << 1;   // tremor filter passed it: buttons changed
 inline constexpr std::uint16_t kFlagForcedHeartbeat = 1u << 2; // tremor filter passed it: heartbeat due
-constexpr std::uint16_t telemetry_flags(TaskKind kind, std::uint16_t flags) {
+// Bits 11..8 say which clock ingress_ts/egress_ts count in, so that a capture tells
+// `analyze` how to read itself (a configured clock still wins). 0: not stated.
+inline constexpr unsigned kTelemetryClockShift = 8;
+enum class TelemetryClockKind : std::uint16_t { unstated = 0, ns = 1, bmv2_us = 2, agilio_mac = 3 };
+inline constexpr unsigned kTelemetryClockKinds = 4;
+constexpr std::uint16_t telemetry_flags(TaskKind kind, std::uint16_t flags,
+                                        TelemetryClockKind clock = TelemetryClockKind::unstated) {
   return static_cast<std::uint16_t>((kTelemetryVersion << kTelemetryVersionShift) |
+                                    (static_cast<std::uint16_t>(clock) << kTelemetryClockShift) |
                                     (static_cast<std::uint16_t>(kind) << kTelemetryTaskShift) | (flags & 0xF));
+}
+// The names are those of `analyze`'s clock formats (lib/telemetry_clock.h).
+constexpr std::string_view telemetry_clock_name(TelemetryClockKind k) {
+  switch (k) {
+    case TelemetryClockKind::unstated: return "unstated";
+    case TelemetryClockKind::ns: return "ns";
+    case TelemetryClockKind::bmv2_us: return "bmv2_us";
+    case TelemetryClockKind::agilio_mac: return "agilio_mac";
+  }
+  return "unstated";
+}
+// A clock nibble this build does not know reads as unstated.
+constexpr TelemetryClockKind telemetry_clock_of(std::uint16_t flags) {
+  const unsigned v = (flags >> kTelemetryClockShift) & 0xF;
+  return v < kTelemetryClockKinds ? static_cast<TelemetryClockKind>(v) : TelemetryClockKind::unstated;
 }
 constexpr unsigned telemetry_version_of(std::uint16_t flags) { return flags >> kTelemetryVersionShift; }
 constexpr TaskKind telemetry_task_of(std::uint16_t flags) {

@@ -21,14 +21,15 @@ struct TestFrame {
 };
 
 inline Telemetry telemetry_with(std::uint64_t ingress, std::uint64_t egress, wire::TaskKind kind,
-                                std::uint16_t flags = 0, std::uint16_t in_port = 0, std::uint16_t out_port = 1) {
+                                std::uint16_t flags = 0, std::uint16_t in_port = 0, std::uint16_t out_port = 1,
+                                wire::TelemetryClockKind clock = wire::TelemetryClockKind::unstated) {
   Telemetry t;
   t.ingress_ts = ingress;
   t.egress_ts = egress;
   t.packet_length = 94;
   t.ingress_port = in_port;
   t.egress_port = out_port;
-  t.flags = wire::telemetry_flags(kind, flags);
+  t.flags = wire::telemetry_flags(kind, flags, clock);
   return t;
 }
 

@@ -153,6 +153,40 @@ TEST(AnalyzeCli, EachClockFormatFromTheConfigIncludingWrap) {
   EXPECT_NE(j["captures"][0]["clock"].get<std::string>().find("bmv2_us"), std::string::npos);
 }
 
+// Rendered programs state their clock in telemetry.flags (bits 11..8): with no clock in the
+// configuration, each frame is read with the clock it states; a configured clock wins.
+TEST(AnalyzeCli, FramesThatStateTheirClockNeedNoConfiguration) {
+  ScratchDir dir;
+  using wire::TelemetryClockKind;
+  TestFrame mac, us, plain;
+  // Across a second boundary: 999 999 900 ns -> 1 s + 240 ns is 340 ns.
+  mac.telemetry = telemetry_with((std::uint64_t{7} << 32) | 999999900u, (std::uint64_t{8} << 32) | 240u,
+                                 wire::TaskKind::tremor_suppression, 0, 0, 1, TelemetryClockKind::agilio_mac);
+  us.telemetry = telemetry_with(10, 13, wire::TaskKind::tremor_suppression, 0, 0, 1, TelemetryClockKind::bmv2_us);
+  plain.telemetry = telemetry_with(10, 13, wire::TaskKind::tremor_suppression);  // unstated: ns by default
+  write_capture(dir / "agilio.pcap", {mac});
+  write_capture(dir / "mixed.pcap", {us, plain});
+
+  json j = run_json({"--quiet", (dir / "agilio.pcap").string()}, dir);
+  EXPECT_EQ(j["residence"]["by_class"]["operator_command"]["residence_ns"]["max"], 340);
+  EXPECT_NE(j["captures"][0]["clock"].get<std::string>().find("agilio_mac"), std::string::npos) << j["captures"][0];
+  EXPECT_NE(j["captures"][0]["clock"].get<std::string>().find("stated by the frames"), std::string::npos);
+
+  j = run_json({"--quiet", (dir / "mixed.pcap").string()}, dir);
+  const json& r = j["residence"]["by_class"]["operator_command"]["residence_ns"];
+  EXPECT_EQ(r["min"], 3);
+  EXPECT_EQ(r["max"], 3000);
+  const std::string clock = j["captures"][0]["clock"];
+  EXPECT_NE(clock.find("1 frames: bmv2_us"), std::string::npos) << clock;
+  EXPECT_NE(clock.find("not stated by the frames"), std::string::npos) << clock;
+
+  // A configured clock overrides: the MAC pair read as plain nanoseconds is ~4.3 s, which
+  // is not a residence.
+  write_text(dir / "cfg.json", R"({"clock": {"format": "ns"}})");
+  j = run_json({"--quiet", "--config", (dir / "cfg.json").string(), (dir / "agilio.pcap").string()}, dir);
+  EXPECT_EQ(j["captures"][0]["implausible_residence"], 1) << j["captures"][0];
+}
+
 TEST(AnalyzeCli, PoseCorrectionLoopMatchesFeedbackAndCorrectionBySid) {
   ScratchDir dir;
   std::vector<TestFrame> frames;

@@ -125,7 +125,7 @@ TEST(SwitchModel, TremorForwardAddsTelemetryAndFixesLengths) {
   EXPECT_EQ(out.telemetry.packet_length, in.bytes.size());
   EXPECT_EQ(out.telemetry.ingress_port, kOperator);
   EXPECT_EQ(out.telemetry.egress_port, kRobot);
-  EXPECT_EQ(out.telemetry.flags, wire::telemetry_flags(TaskKind::tremor_suppression, 0));
+  EXPECT_EQ(out.telemetry.flags, wire::telemetry_flags(TaskKind::tremor_suppression, 0, wire::TelemetryClockKind::ns));
   expect_valid_ipv4(e.bytes, out.udp);
 }
 
@@ -145,7 +145,7 @@ TEST(SwitchModel, TremorDropsSmallMovesAndFlagsButtonChanges) {
   EXPECT_EQ(forced.verdict, Verdict::forward);
   EXPECT_EQ(forced.reason, Reason::buttons_changed);
   const DecodedFrame out = decode(forced.egress[0].bytes);
-  EXPECT_EQ(out.telemetry.flags, wire::telemetry_flags(TaskKind::tremor_suppression, wire::kFlagForcedButtons));
+  EXPECT_EQ(out.telemetry.flags, wire::telemetry_flags(TaskKind::tremor_suppression, wire::kFlagForcedButtons, wire::TelemetryClockKind::ns));
   EXPECT_EQ(sw.tremor_state(0).b1, 1);
 }
 
@@ -189,7 +189,7 @@ TEST(SwitchModel, PoseCorrectClonesTheCorrectedPoseToTheRobot) {
   CoordinateMetadata expected_original = fb;
   expected_original.tid = wire::with_grip_status(2, GripStatus::corrected);
   EXPECT_EQ(o.coordinates, expected_original);
-  EXPECT_EQ(o.telemetry.flags, wire::telemetry_flags(TaskKind::pose_correction, 0));
+  EXPECT_EQ(o.telemetry.flags, wire::telemetry_flags(TaskKind::pose_correction, 0, wire::TelemetryClockKind::ns));
   EXPECT_EQ(o.telemetry.egress_ts, kT0 + 120);
 
   const EgressFrame& clone = d.egress[1];
@@ -203,7 +203,7 @@ TEST(SwitchModel, PoseCorrectClonesTheCorrectedPoseToTheRobot) {
   EXPECT_EQ(k.coordinates.qw, 9239);
   EXPECT_EQ(wire::grip_status_of(k.coordinates.tid), GripStatus::corrected);
   EXPECT_EQ(wire::task_id_of(k.coordinates.tid), 2);
-  EXPECT_EQ(k.telemetry.flags, wire::telemetry_flags(TaskKind::pose_correction, wire::kFlagClone));
+  EXPECT_EQ(k.telemetry.flags, wire::telemetry_flags(TaskKind::pose_correction, wire::kFlagClone, wire::TelemetryClockKind::ns));
   EXPECT_EQ(k.telemetry.egress_ts, kT0 + 120 + 340);  // clone + correct: 340 ns in the default model
   EXPECT_EQ(k.telemetry.egress_port, kRobot);
   EXPECT_EQ(k.telemetry.ingress_port, kRobot);
@@ -275,7 +275,7 @@ TEST(SwitchModel, UnknownTidIsForwardedByDefaultOrDropped) {
     EXPECT_EQ(d.verdict, Verdict::forward);
     EXPECT_EQ(d.reason, Reason::unknown_tid);
     EXPECT_EQ(d.binding, -1);
-    EXPECT_EQ(decode(d.egress[0].bytes).telemetry.flags, wire::telemetry_flags(TaskKind::forward, 0));
+    EXPECT_EQ(decode(d.egress[0].bytes).telemetry.flags, wire::telemetry_flags(TaskKind::forward, 0, wire::TelemetryClockKind::ns));
   }
   c.unknown_tid = UnknownTidAction::drop;
   SwitchModel sw(c);
@@ -361,7 +361,7 @@ TEST(SwitchModel, ExistingTelemetryIsReplaced) {
   const DecodedFrame out = decode(d.egress[0].bytes);
   EXPECT_EQ(out.telemetry.ingress_ts, kT0);
   EXPECT_EQ(out.telemetry.packet_length, in.bytes.size() - wire::kTelemetryBytes);
-  EXPECT_EQ(out.telemetry.flags, wire::telemetry_flags(TaskKind::forward, 0));
+  EXPECT_EQ(out.telemetry.flags, wire::telemetry_flags(TaskKind::forward, 0, wire::TelemetryClockKind::ns));
 }
 
 TEST(SwitchModel, VlanTaggedFramesKeepTheirTag) {

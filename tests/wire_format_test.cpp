@@ -57,6 +57,17 @@ TEST(WireFormat, TelemetryFlags) {
   EXPECT_EQ(f, 0x1011);
   EXPECT_EQ(telemetry_version_of(f), 1u);
   EXPECT_EQ(telemetry_task_of(f), TaskKind::pose_correction);
+  EXPECT_EQ(telemetry_clock_of(f), TelemetryClockKind::unstated);
+}
+
+TEST(WireFormat, TelemetryFlagsStateTheClock) {
+  const std::uint16_t f = telemetry_flags(TaskKind::tremor_suppression, kFlagForcedHeartbeat, TelemetryClockKind::agilio_mac);
+  EXPECT_EQ(f, 0x1324);  // version 1 | clock 3 | task 2 | heartbeat bit
+  EXPECT_EQ(telemetry_clock_of(f), TelemetryClockKind::agilio_mac);
+  EXPECT_EQ(telemetry_task_of(f), TaskKind::tremor_suppression);
+  EXPECT_EQ(telemetry_clock_of(0x1200), TelemetryClockKind::bmv2_us);
+  EXPECT_EQ(telemetry_clock_of(0x1F00), TelemetryClockKind::unstated);  // a clock this build does not know
+  EXPECT_EQ(telemetry_clock_name(TelemetryClockKind::ns), "ns");
 }
 
 namespace {

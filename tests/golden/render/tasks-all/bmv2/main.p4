@@ -28,6 +28,7 @@ const bit<4>  TASK_FORWARD = 0;
 const bit<4>  TASK_POSE_CORRECTION = 1;
 const bit<4>  TASK_TREMOR_SUPPRESSION = 2;
 const bit<16> TELEMETRY_VERSION_BITS = 0x1000;
+const bit<16> TELEMETRY_CLOCK_BITS = 0x0200;  // bmv2_us: microseconds
 const bit<16> FLAG_CLONE = 0x0001;
 const bit<16> FLAG_FORCED_BUTTONS = 0x0002;
 const bit<16> FLAG_FORCED_HEARTBEAT = 0x0004;
@@ -119,7 +120,7 @@ header telemetry_t {
     bit<16> packet_length;  // frame length at ingress in bytes, without FCS and telemetry
     bit<16> ingress_port;  // ingress port number
     bit<16> egress_port;  // egress port number
-    bit<16> flags;  // bits 15..12 version, 7..4 task kind, 3..0 flags
+    bit<16> flags;  // bits 15..12 version, 11..8 clock, 7..4 task kind, 3..0 flags
 }
 
 struct headers_t {
@@ -634,7 +635,7 @@ control egress(inout headers_t hdr, inout metadata meta,
             hdr.telemetry.packet_length = (bit<16>)(meta.edge.frame_length);  // ingress frame length without telemetry
             hdr.telemetry.ingress_port = (bit<16>)(meta.edge.ingress_port);  // ingress port
             hdr.telemetry.egress_port = (bit<16>)(standard_metadata.egress_port);  // egress port
-            hdr.telemetry.flags = (bit<16>)(TELEMETRY_VERSION_BITS | ((bit<16>)meta.edge.task_kind << 4) | meta.edge.tel_flags);  // version, task kind, FLAG_* bits
+            hdr.telemetry.flags = (bit<16>)(TELEMETRY_VERSION_BITS | TELEMETRY_CLOCK_BITS | ((bit<16>)meta.edge.task_kind << 4) | meta.edge.tel_flags);  // version, clock, task kind, FLAG_* bits
             hdr.ipv4.total_len = IPV4_HEADER_BYTES + UDP_LENGTH_WITH_TELEMETRY;
             hdr.udp.length = UDP_LENGTH_WITH_TELEMETRY;
             hdr.udp.checksum = 0;
