@@ -86,7 +86,7 @@ int run_fsr(const FsrOptions& o) {
 
 void add_fsr(CLI::App& calibrate, Runner& run) {
   auto o = std::make_shared<FsrOptions>();
-  auto* cmd = calibrate.add_subcommand("fsr", "FSR threshold from released/gripped recordings of the array");
+  auto* cmd = calibrate.add_subcommand("fsr", "FSR threshold from released and gripped recordings of the array");
   cmd->add_option("--samples", o->samples,
                   "CSV: time column, f0..f(N-1), and a 'phase' column (released/gripped) unless --gripped is given")
       ->required();
@@ -266,7 +266,7 @@ void add_tremor(CLI::App& calibrate, Runner& run) {
 }  // namespace
 
 void add_calibrate(CLI::App& app, Runner& run) {
-  auto* calibrate = app.add_subcommand("calibrate", "measured FSR thresholds, fixed-point scales and tremor thresholds");
+  auto* calibrate = app.add_subcommand("calibrate", "Measure the FSR threshold, position scale or tremor threshold from recordings");
   calibrate->require_subcommand(1);
   add_fsr(*calibrate, run);
   add_scale(*calibrate, run);

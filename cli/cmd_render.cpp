@@ -11,8 +11,7 @@
 namespace edgep4::cli {
 
 void add_render(CLI::App& app, Runner& run) {
-  auto* cmd = app.add_subcommand("render", "Render main.p4 (+ plugin.c), control-plane configs, edgep4.lua and "
-                                           "manifest.json for a task configuration");
+  auto* cmd = app.add_subcommand("render", "Render the P4_16/MicroC program, control-plane configs and dissector for a tasks file");
   struct Options {
     std::string tasks, target, out, templates, export_dir;
   };
