@@ -1,0 +1,114 @@
+// The README is kept true by running it: every command of its ```sh blocks, as written and
+// in order, in a scratch directory laid out like a checkout after scripts/setup
+// (build/edgep4 and examples/ linked in). Each exits as documented, and every ```text block
+// (the real output of the last command of the sh block before it, captured in a checkout
+// at /work/main) appears line by line, in order, in what that command prints now.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <sstream>
+
+#include "test_support.h"
+
+namespace edgep4::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct FencedBlock {
+  std::string lang;
+  std::vector<std::string> lines;
+};
+
+std::vector<FencedBlock> fenced_blocks(const std::string& text) {
+  std::vector<FencedBlock> blocks;
+  std::istringstream in(text);
+  std::string line;
+  FencedBlock* open = nullptr;
+  while (std::getline(in, line)) {
+    if (line.rfind("```", 0) == 0) {
+      if (open) {
+        open = nullptr;
+      } else {
+        blocks.push_back({line.substr(3), {}});
+        open = &blocks.back();
+      }
+    } else if (open) {
+      open->lines.push_back(line);
+    }
+  }
+  return blocks;
+}
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+  for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
+    s.replace(at, from.size(), to);
+  return s;
+}
+
+struct CommandRun {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr interleaved, as a terminal shows them
+};
+
+CommandRun run_in(const fs::path& dir, const std::string& command) {
+  const fs::path out = dir / ".readme-test-output";
+  const std::string full = "cd " + shell_quote(dir.string()) + " && { " + command + " ; } >" +
+                           shell_quote(out.string()) + " 2>&1 </dev/null";
+  const int status = std::system(full.c_str());
+  CommandRun r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  r.output = slurp(out);
+  fs::remove(out);
+  return r;
+}
+
+// Commands the README shows failing on purpose, with the exit code it documents.
+int documented_exit_code(const std::string& command) {
+  if (command.rfind("build/edgep4 task ", 0) == 0) return 2;  // "no deployment recorded": exit code 2
+  return 0;
+}
+
+TEST(Readme, EveryCommandRunsAsWrittenAndItsSampleOutputIsReal) {
+  ScratchDir scratch;
+  const fs::path dir = fs::canonical(scratch.path());
+  fs::create_directories(dir / "build");
+  fs::create_symlink(fs::absolute(EDGEP4_BINARY), dir / "build" / "edgep4");
+  fs::create_symlink(source_path("examples"), dir / "examples");
+
+  const auto blocks = fenced_blocks(slurp(source_path("README.md")));
+  std::string last_command;
+  CommandRun last;
+  int commands = 0, samples = 0;
+  for (const auto& block : blocks) {
+    if (block.lang == "sh") {
+      for (const auto& command : block.lines) {
+        if (command.empty() || command.rfind("scripts/", 0) == 0) continue;  // the set-up itself: CI runs it
+        last_command = command;
+        last = run_in(dir, command);
+        ++commands;
+        EXPECT_EQ(last.exit_code, documented_exit_code(command)) << command << "\n" << last.output;
+      }
+    } else if (block.lang == "text") {
+      ASSERT_FALSE(last_command.empty()) << "a text block before any command";
+      ++samples;
+      std::size_t at = 0;
+      for (const auto& raw : block.lines) {
+        const std::string expected = replace_all(raw, "/work/main", dir.string());
+        const std::size_t found = last.output.find(expected, at);
+        if (found == std::string::npos) {
+          ADD_FAILURE() << "README sample output of `" << last_command << "` is not what it prints now.\nmissing line: "
+                        << expected << "\nactual output:\n" << last.output;
+          break;
+        }
+        at = found + expected.size();
+      }
+    }
+  }
+  EXPECT_GE(commands, 20);  // the README's walkthrough, not an accidentally empty parse
+  EXPECT_GE(samples, 4);
+}
+
+}  // namespace
+}  // namespace edgep4::testing
