@@ -39,7 +39,8 @@ struct DesignFiles {
   fs::path user_config() const { return root / "rendered" / "user_config.json"; }
 };
 
-std::vector<std::string> nfp4build_argv(const std::string& tool, const DesignFiles& d, const DeployOptions& o) {
+std::vector<std::string> nfp4build_argv(const std::string& tool, const DesignFiles& d, const DeployOptions& o,
+                                        const RenderedDir& rendered) {
   std::vector<std::string> argv = {tool,
                                    "-o", d.nffw().string(),
                                    "-p", d.pif().string(),
@@ -48,6 +49,8 @@ std::vector<std::string> nfp4build_argv(const std::string& tool, const DesignFil
                                    "-l", o.platform,
                                    "--nfp4c_p4_version", "16",
                                    "--nfp4c_I", (o.sdk / "p4" / "include" / "16" / "p4include").string()};
+  // The program's own requirements first, so a user's flag can still override one.
+  argv.insert(argv.end(), rendered.program_build_flags.begin(), rendered.program_build_flags.end());
   argv.insert(argv.end(), o.build_flags.begin(), o.build_flags.end());
   return argv;
 }
@@ -57,7 +60,9 @@ std::string manual_restore_hint(const std::string& rtecli, const Endpoint& ep, c
                      d.nffw().string(), d.design_json().string(), d.user_config().string());
 }
 
-nlohmann::json build_options(const DeployOptions& o) { return {{"platform", o.platform}, {"flags", o.build_flags}}; }
+nlohmann::json build_options(const DeployOptions& o, const RenderedDir& rendered) {
+  return {{"platform", o.platform}, {"program_flags", rendered.program_build_flags}, {"flags", o.build_flags}};
+}
 
 bool same_bytes(const fs::path& a, const fs::path& b) {
   std::error_code ec;
@@ -69,8 +74,9 @@ bool same_bytes(const fs::path& a, const fs::path& b) {
 // one running (same main.p4 and plugin.c, built with the same options by an edgep4 deploy
 // whose firmware is still in the slot), reloading user_config.json is enough.
 bool firmware_reusable(const DeployOptions& o, const SwitchState& state, const std::optional<DeploymentRecord>& previous,
-                       const fs::path& rendered_dir) {
-  if (o.full_reload || !previous || previous->build != build_options(o)) return false;
+                       const RenderedDir& rendered) {
+  const fs::path& rendered_dir = rendered.dir;
+  if (o.full_reload || !previous || previous->build != build_options(o, rendered)) return false;
   const DesignFiles prev{state.current_dir()};
   std::error_code ec;
   return fs::is_regular_file(prev.nffw(), ec) && fs::is_regular_file(prev.design_json(), ec) &&
@@ -152,7 +158,7 @@ DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::o
   if (previous)
     log << fmt::format("# previous deployment: {} (deployed {})\n", previous->source_dir, previous->deployed_at);
 
-  const bool reusable = firmware_reusable(o, state, previous, rendered.dir);
+  const bool reusable = firmware_reusable(o, state, previous, rendered);
   bool reload_config = false;
   bool touched = false;
   bool loaded_before = false;
@@ -192,7 +198,7 @@ DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::o
                            running.pif().string());
     }
     ProcessRequest build;
-    build.argv = nfp4build_argv(tools.nfp4build, next, o);
+    build.argv = nfp4build_argv(tools.nfp4build, next, o, rendered);
     build.cwd = next.root;  // nfp4build leaves Makefile-nfp4build and friends in its working directory
     build.timeout = o.build_timeout;
     if (!reload_config) run_step(runner, "build", std::move(build));
@@ -241,7 +247,7 @@ DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::o
     record.deployed_at = utc_timestamp_now();
     record.edgep4_version = EDGEP4_VERSION;
     record.manifest = rendered.manifest;
-    record.build = build_options(o);
+    record.build = build_options(o, rendered);
     state.commit(record);
     log << fmt::format("ok: '{}' runs {} on RTE {}, verified ({}{})\n", o.switch_name, rendered.dir.string(),
                        o.endpoint.str(), summary, reload_config ? "; configuration reloaded, firmware kept" : "");

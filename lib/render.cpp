@@ -49,6 +49,7 @@ std::string manifest(const RenderRequest& request, const TaskConfig& config, con
   m["target"] = std::string(render_target_name(request.target));
   m["fsr_cells"] = config.fsr_cells;
   m["udp_port"] = config.udp_port;
+  if (request.target == RenderTarget::agilio) m["nfp4build_flags"] = agilio_program_build_flags();
   m["inputs"] = inputs;
   m["templates"] = used;
   m["files"] = outputs;
@@ -56,6 +57,10 @@ std::string manifest(const RenderRequest& request, const TaskConfig& config, con
 }
 
 }  // namespace
+
+std::vector<std::string> agilio_program_build_flags() {
+  return {"--nfirc_mac_ingress_timestamp", "--disable-component", "flowcache"};
+}
 
 RenderedProgram render_program(const RenderRequest& request) {
   const TaskConfig config = load_tasks(request.tasks_file);

@@ -6,6 +6,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "render_program.h"
 #include "template_set.h"
@@ -21,6 +22,18 @@ struct RenderRequest {
 struct RenderedProgram {
   std::map<std::string, std::string> files;  // file name in the output directory -> content
 };
+
+// nfp4build options the rendered Agilio program depends on; render records them in
+// manifest.json ("nfp4build_flags") and deploy passes them before the user's --build-flag.
+//   --nfirc_mac_ingress_timestamp  intrinsic_metadata.ingress_global_timestamp holds the MAC
+//                                  clock (seconds 63:32, ns 31:0), which the heartbeat and
+//                                  the telemetry (clock agilio_mac) read; without it the
+//                                  field is the ME cycle counter.
+//   --disable-component flowcache  the flow cache replays a flow's earlier lookups, and the
+//                                  tremor decision depends on register state outside its
+//                                  key: every command of the operator's one UDP flow would
+//                                  get the first one's verdict.
+std::vector<std::string> agilio_program_build_flags();
 
 // Loads and checks the inputs and renders every file; writes nothing. InputError for bad
 // input (names the file and field), RuntimeError for bugs in the embedded templates.

@@ -58,7 +58,10 @@ RenderedDir check_rendered_dir(const fs::path& dir_in, DeployTarget target) {
                            (dir / name).string()));
     }
   }
-  return RenderedDir{dir, target, doc.raw()};
+  std::vector<std::string> build_flags;
+  if (auto flags = root.find("nfp4build_flags"))
+    for (const auto& f : flags->items()) build_flags.push_back(f.as_string());
+  return RenderedDir{dir, target, doc.raw(), std::move(build_flags)};
 }
 
 }  // namespace edgep4

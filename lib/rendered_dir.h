@@ -20,6 +20,7 @@ struct RenderedDir {
   std::filesystem::path dir;  // absolute
   DeployTarget target;
   nlohmann::json manifest;
+  std::vector<std::string> program_build_flags;  // manifest "nfp4build_flags": what the program needs built in
   std::filesystem::path file(const std::string& name) const { return dir / name; }
 };
 

@@ -356,6 +356,40 @@ TEST_F(AgilioDeploy, ExtraBuildFlagsAndPlatformPassThrough) {
   EXPECT_EQ(a.back(), "--nfirc_mac_ingress_timestamp");
 }
 
+// What a rendered program needs built in (manifest "nfp4build_flags": the MAC ingress
+// timestamp, no flow cache) goes to nfp4build before the user's own flags; a change of
+// those flags alone is a rebuild, never a config-reload onto firmware built without them.
+TEST_F(AgilioDeploy, TheProgramsBuildFlagsFromTheManifestComeFirst) {
+  write_agilio_rendered(work / "r");
+  auto manifest = nlohmann::json::parse(slurp(work / "r" / "manifest.json"));
+  manifest["nfp4build_flags"] = {"--nfirc_mac_ingress_timestamp", "--disable-component", "flowcache"};
+  write_text(work / "r" / "manifest.json", manifest.dump(2));
+  auto args = deploy_args(work / "r");
+  args.push_back("--build-flag=-DPIF_PLUGIN_INIT");
+  ASSERT_EQ(fakes.run(args).exit_code, 0);
+  auto calls = fakes.calls();
+  ASSERT_GE(calls.size(), 2u);
+  ASSERT_EQ(calls[1].tool, "nfp4build");
+  const std::vector<std::string> tail(calls[1].argv.end() - 4, calls[1].argv.end());
+  EXPECT_EQ(tail, (std::vector<std::string>{"--nfirc_mac_ingress_timestamp", "--disable-component", "flowcache",
+                                            "-DPIF_PLUGIN_INIT"}));
+
+  write_agilio_rendered(work / "old");  // same program and config, rendered without the flags
+  fakes.clear_log();
+  args = deploy_args(work / "old");
+  args.push_back("--build-flag=-DPIF_PLUGIN_INIT");
+  ASSERT_EQ(fakes.run(args).exit_code, 0);
+  calls = fakes.calls();
+  ASSERT_GE(calls.size(), 2u);
+  EXPECT_EQ(calls[1].tool, "nfp4build");
+
+  manifest["nfp4build_flags"] = {"--nfirc_mac_ingress_timestamp", 7};
+  write_text(work / "r" / "manifest.json", manifest.dump(2));
+  const auto bad = fakes.run(deploy_args(work / "r"));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("nfp4build_flags"), std::string::npos) << bad.err;
+}
+
 class AgilioInventory : public AgilioDeploy {
  protected:
   LoopbackListener rte2;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <sstream>
 
@@ -93,16 +94,19 @@ TEST(Readme, EveryCommandRunsAsWrittenAndItsSampleOutputIsReal) {
     } else if (block.lang == "text") {
       ASSERT_FALSE(last_command.empty()) << "a text block before any command";
       ++samples;
-      std::size_t at = 0;
+      std::vector<std::string> actual;
+      std::istringstream lines(last.output);
+      for (std::string l; std::getline(lines, l);) actual.push_back(l);
+      auto at = actual.begin();
       for (const auto& raw : block.lines) {
         const std::string expected = replace_all(raw, "/work/main", dir.string());
-        const std::size_t found = last.output.find(expected, at);
-        if (found == std::string::npos) {
+        at = std::find(at, actual.end(), expected);  // whole lines, in order
+        if (at == actual.end()) {
           ADD_FAILURE() << "README sample output of `" << last_command << "` is not what it prints now.\nmissing line: "
                         << expected << "\nactual output:\n" << last.output;
           break;
         }
-        at = found + expected.size();
+        ++at;
       }
     }
   }
