@@ -350,7 +350,7 @@ control ingress(inout headers_t hdr, inout metadata meta,
         meta.edge.pose_qy = qy;
         meta.edge.pose_qz = qz;
         meta.edge.pose_qw = qw;
-        clone_preserving_field_list(CloneType.I2E, meta.edge.clone_session, field_lists_t.pose_clone);
+        clone_preserving_field_list(CloneType.I2E, meta.edge.clone_session, (bit<8>)field_lists_t.pose_clone);
     }
     action pose_grip_ok() {
         hdr.coordinate_metadata.tid = (hdr.coordinate_metadata.tid & TASK_ID_MASK) | GRIP_STATUS_GRIP_OK;
