@@ -2,7 +2,7 @@
 # Benchmark of `edgep4 analyze` (not a test): writes a large capture with synth + simulate,
 # then times analyze against a bare libpcap read loop over the same file and against
 # tshark with the generated Lua dissector (on a prefix: tshark is far slower).
-# Usage: bench/analyze-bench.sh [BUILD_DIR] [FRAMES] [TSHARK_FRAMES]
+# Usage: bench/analyze-bench.sh [BUILD_DIR] [FRAMES] [TSHARK_FRAMES]   (RUNS=3: best of N per reader)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${1:-build}"
@@ -21,11 +21,17 @@ echo "capture: $(stat -c %s "$capture") bytes, $frames frames of 122 bytes (plus
 echo '{"port_classes": {"18007": "operator_command"}}' > "$work/config.json"
 
 cat "$capture" > /dev/null  # warm the page cache so every reader starts equal
-measure() {  # label, command...: prints seconds and peak RSS
+runs="${RUNS:-3}"
+measure() {  # label, command...: best of $runs wall times (a shared machine is noisy), largest peak RSS
   local label="$1"; shift
-  /usr/bin/time -f "%e %M" -o "$work/time" "$@" > "$work/out" 2>/dev/null
-  read -r secs rss < "$work/time"
-  echo "$label $secs $rss"
+  local best="" rss_max=0 secs rss
+  for _ in $(seq "$runs"); do
+    /usr/bin/time -f "%e %M" -o "$work/time" "$@" > "$work/out" 2>/dev/null
+    read -r secs rss < "$work/time"
+    if [ -z "$best" ] || [ "$(echo "$secs < $best" | bc -l)" = 1 ]; then best="$secs"; fi
+    [ "$rss" -gt "$rss_max" ] && rss_max="$rss"
+  done
+  echo "$label $best $rss_max"
 }
 read -r _ loop_s loop_rss < <(measure loop "$build/bench/pcap_loop_bench" "$capture")
 read -r _ an_s an_rss < <(measure analyze "$build/edgep4" analyze --quiet --config "$work/config.json" "$capture")
