@@ -239,14 +239,7 @@ DeployResult deploy_agilio(const DeployOptions& o, ProcessRunner& runner, std::o
       log << "-- dry run complete: nothing was executed\n";
       return DeployResult{true, fmt::format("dry run: would deploy {} ({})", rendered.dir.string(), summary)};
     }
-    DeploymentRecord record;
-    record.target = "agilio";
-    record.endpoint = o.endpoint.str();
-    record.switch_name = o.switch_name;
-    record.source_dir = rendered.dir.string();
-    record.deployed_at = utc_timestamp_now();
-    record.edgep4_version = EDGEP4_VERSION;
-    record.manifest = rendered.manifest;
+    DeploymentRecord record = DeploymentRecord::deployed_now(rendered, o.endpoint, o.switch_name);
     record.build = build_options(o, rendered);
     state.commit(record);
     log << fmt::format("ok: '{}' runs {} on RTE {}, verified ({}{})\n", o.switch_name, rendered.dir.string(),

@@ -249,15 +249,8 @@ DeployResult deploy_bmv2(const DeployOptions& o, ProcessRunner& runner, std::ost
       log << "-- dry run complete: nothing was executed\n";
       return DeployResult{true, fmt::format("dry run: would deploy {} ({})", rendered.dir.string(), summary)};
     }
-    DeploymentRecord record;
-    record.target = "bmv2";
-    record.endpoint = o.endpoint.str();
-    record.switch_name = o.switch_name;
-    record.source_dir = rendered.dir.string();
-    record.deployed_at = utc_timestamp_now();
-    record.edgep4_version = EDGEP4_VERSION;
+    DeploymentRecord record = DeploymentRecord::deployed_now(rendered, o.endpoint, o.switch_name);
     record.bmv2_pid = keep_pid;
-    record.manifest = rendered.manifest;
     state.commit(record);
     log << fmt::format("ok: '{}' runs {} on Thrift {}{}, verified ({})\n", o.switch_name, rendered.dir.string(),
                        o.endpoint.str(), started ? fmt::format(" (simple_switch pid {})", started->pid) : "", summary);

@@ -38,6 +38,19 @@ nlohmann::json DeploymentRecord::to_json() const {
   return j;
 }
 
+DeploymentRecord DeploymentRecord::deployed_now(const RenderedDir& rendered, const Endpoint& endpoint,
+                                                const std::string& switch_name) {
+  DeploymentRecord r;
+  r.target = target_name(rendered.target);
+  r.endpoint = endpoint.str();
+  r.switch_name = switch_name;
+  r.source_dir = rendered.dir.string();
+  r.deployed_at = utc_timestamp_now();
+  r.edgep4_version = EDGEP4_VERSION;
+  r.manifest = rendered.manifest;
+  return r;
+}
+
 DeploymentRecord DeploymentRecord::from_json(const nlohmann::json& j, const std::string& origin) {
   const auto doc = JsonDocument::parse(j.dump(), origin);
   const auto r = doc.root();

@@ -35,6 +35,9 @@ struct DeploymentRecord {
   nlohmann::json build;
   nlohmann::json to_json() const;
   static DeploymentRecord from_json(const nlohmann::json& j, const std::string& origin);
+  // The record of `rendered` deployed now to `endpoint` (the target-specific fields stay empty).
+  static DeploymentRecord deployed_now(const RenderedDir& rendered, const Endpoint& endpoint,
+                                       const std::string& switch_name);
 };
 
 class SwitchState {

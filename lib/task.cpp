@@ -81,6 +81,18 @@ DeploymentRecord updated_record(DeploymentRecord record, const TaskOptions& o, c
   return record;
 }
 
+// Prints the plan's header and one line per change; false when there is nothing to do.
+template <typename Change>
+bool announce_plan(const TaskOptions& o, std::ostream& log, const DeploymentRecord& record, std::string_view target,
+                   std::string_view control_channel, const std::vector<Change>& changes) {
+  log << fmt::format("== task {} on {} switch '{}' ({} {}): {} change{}{}\n", o.tasks_file.string(), target,
+                     record.switch_name, control_channel, o.endpoint.str(), changes.size(), changes.size() == 1 ? "" : "s",
+                     o.dry_run ? ", dry run: nothing is executed" : "");
+  for (const auto& c : changes) log << "#   " << c.describe() << "\n";
+  if (changes.empty()) log << "ok: the switch already runs this configuration\n";
+  return !changes.empty();
+}
+
 // After the changes verified: record the new configuration as the deployed one (or, in a
 // dry run, say that nothing ran). Returns the number of changes.
 std::size_t finish(const TaskOptions& o, ProcessRunner& runner, std::ostream& log, SwitchState& state,
@@ -108,14 +120,7 @@ std::size_t task_agilio(const TaskOptions& o, ProcessRunner& runner, std::ostrea
     throw InputError(fmt::format("{}: cannot be applied with rule edits on {}: {}. Run edgep4 render and edgep4 deploy "
                                  "instead. Nothing was changed.",
                                  o.tasks_file.string(), o.endpoint.str(), fmt::join(plan.unexpressible, "; ")));
-  log << fmt::format("== task {} on agilio switch '{}' (RTE {}): {} change{}{}\n", o.tasks_file.string(),
-                     record.switch_name, o.endpoint.str(), plan.changes.size(), plan.changes.size() == 1 ? "" : "s",
-                     o.dry_run ? ", dry run: nothing is executed" : "");
-  for (const auto& c : plan.changes) log << "#   " << c.describe() << "\n";
-  if (plan.changes.empty()) {
-    log << "ok: the switch already runs this configuration\n";
-    return 0;
-  }
+  if (!announce_plan(o, log, record, "agilio", "RTE", plan.changes)) return 0;
   const std::string rtecli = resolve_tool("rtecli", sdk_tool_dirs(o.sdk), o.dry_run, log,
                                           "install the Netronome Agilio SDK 6.x or pass --sdk DIR");
   RteClient rte(runner, rtecli, o.endpoint, o.query_timeout);
@@ -170,14 +175,7 @@ std::size_t task_bmv2(const TaskOptions& o, ProcessRunner& runner, std::ostream&
   const auto deployed = parse_cli_program(read_text_file(deployed_file), deployed_file.string());
   const auto wanted = parse_cli_program(file_of(next, "commands.txt"), o.tasks_file.string() + " (rendered commands.txt)");
   const auto plan = plan_cli_changes(deployed, wanted);
-  log << fmt::format("== task {} on bmv2 switch '{}' (Thrift {}): {} change{}{}\n", o.tasks_file.string(),
-                     record.switch_name, o.endpoint.str(), plan.changes.size(), plan.changes.size() == 1 ? "" : "s",
-                     o.dry_run ? ", dry run: nothing is executed" : "");
-  for (const auto& c : plan.changes) log << "#   " << c.describe() << "\n";
-  if (plan.changes.empty()) {
-    log << "ok: the switch already runs this configuration\n";
-    return 0;
-  }
+  if (!announce_plan(o, log, record, "bmv2", "Thrift", plan.changes)) return 0;
   const std::string cli = resolve_tool("simple_switch_CLI", {}, o.dry_run, log, "install BMv2 or put simple_switch_CLI on PATH");
   auto session = [&](const std::string& step, const std::vector<std::string>& lines) {
     ProcessRequest req;
