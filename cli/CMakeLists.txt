@@ -4,3 +4,8 @@ target_link_libraries(edgep4 PRIVATE edgep4lib CLI11::CLI11)
 install(TARGETS edgep4 RUNTIME DESTINATION bin)
 # The README and scripts call build/edgep4, so the binary lives at the top of the build tree.
 set_target_properties(edgep4 PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# The documentation travels with the binary, where its --help says it is.
+include(GNUInstallDirs)
+install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+target_compile_definitions(edgep4 PRIVATE EDGEP4_DOC_DIR="${CMAKE_INSTALL_FULL_DOCDIR}")

@@ -10,7 +10,8 @@
 #include "report_output.h"
 #include "analyze_config.h"
 #include "analyzer.h"
-#include "atomic_output.h"
+#include "output_file.h"
+#include "path_roles.h"
 #include "commands.h"
 #include "error.h"
 #include "pcap_io.h"
@@ -58,16 +59,27 @@ int run_analyze(const AnalyzeOptions& o) {
   if ((o.json == "-") + (o.csv == "-") + (o.html == "-") > 1)
     throw InputError("only one of --json, --csv and --html can write to stdout ('-')");
 
-  // Open everything first: a missing or damaged file is reported before any work is done.
+  PathRoles roles;
+  roles.input(o.config, "--config").input(o.before, "--before");
+  for (const auto& c : o.captures) roles.input(c, "CAPTURE");
+  roles.output_file(o.json, "--json").output_file(o.csv, "--csv").output_file(o.html, "--html");
+  roles.check();
+
+  // Open everything first: a missing or damaged file, or an output that cannot be created,
+  // is reported before any work is done, and nothing is replaced until every output is whole.
   std::vector<std::unique_ptr<PcapReader>> readers;
   for (const auto& c : o.captures) readers.push_back(std::make_unique<PcapReader>(c));
   std::unique_ptr<PcapReader> before;
   if (!o.before.empty()) before = std::make_unique<PcapReader>(o.before);
 
+  std::optional<OutputFile> json;
+  if (!o.json.empty()) json.emplace(o.json, "--json");
+  std::optional<OutputFile> html;
+  if (!o.html.empty()) html.emplace(o.html, "--html");
   Analyzer analyzer(config);
   std::optional<FrameCsvWriter> csv;
   if (!o.csv.empty()) {
-    csv.emplace(o.csv == "-" ? std::filesystem::path("/dev/stdout") : std::filesystem::path(o.csv));
+    csv.emplace(o.csv, "--csv");
     analyzer.on_frame([&csv](const FrameRecord& r) { csv->write(r); });
   }
   ProgressPrinter progress;
@@ -82,9 +94,11 @@ int run_analyze(const AnalyzeOptions& o) {
 
   if (report.decoded_frames == 0)
     std::cerr << "edgep4: warning: no EdgeP4 frames matched in any capture; the report is empty\n";
+  if (json) json->write(analysis_to_json(report).dump(2) + "\n");
+  if (html) html->write(render_analysis_html(report));
   if (csv) csv->commit();
-  if (!o.json.empty()) write_file_atomically(o.json, analysis_to_json(report).dump(2) + "\n");
-  if (!o.html.empty()) write_file_atomically(o.html, render_analysis_html(report));
+  if (json) json->commit();
+  if (html) html->commit();
   if (!stdout_taken) std::cout << render_analysis_text(report);
   return 0;
 }
@@ -96,7 +110,7 @@ void add_analyze(CLI::App& app, Runner& run) {
                                             "traffic and stream health reports");
   auto o = std::make_shared<AnalyzeOptions>();
   cmd->add_option("--config", o->config, "JSON: udp_ports, fsr_cells, clock, captures, port_classes, ... "
-                                         "(docs/analyze.md)");
+                                         "(analyze.md in the documentation)");
   cmd->add_option("--json", o->json, "write every figure as JSON (schema edgep4.analyze/1); '-' for stdout");
   cmd->add_option("--csv", o->csv, "write one row per decoded frame; '-' for stdout");
   cmd->add_option("--html", o->html, "write a self-contained HTML page with SVG plots; '-' for stdout");
@@ -104,6 +118,7 @@ void add_analyze(CLI::App& app, Runner& run) {
                   "capture taken before tremor suppression: count discarded commands exactly against CAPTURE");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
   cmd->add_option("captures", o->captures, "pcap or pcapng captures (Ethernet)")->required();
+  set_example(cmd, "edgep4 analyze --before hold.pcap sim-operator/port-1.pcap --json report.json");
   cmd->callback([&run, o] { run = [o] { return run_analyze(*o); }; });
 }
 

@@ -9,8 +9,10 @@
 #include <optional>
 #include <string>
 
-#include "atomic_output.h"
+#include "output_file.h"
+#include "path_roles.h"
 #include "commands.h"
+#include "option_checks.h"
 #include "error.h"
 #include "fsr_calibration.h"
 #include "geometry.h"
@@ -34,24 +36,32 @@ std::ostream& summary_stream(const std::optional<fs::path>& json) {
 // anywhere leaves neither a new JSON nor a changed geometry behind.
 class JsonOutput {
  public:
-  JsonOutput(const std::optional<fs::path>& path, const nlohmann::ordered_json& content)
-      : path_(path), text_(content.dump(2) + "\n") {
-    if (path_ && *path_ != "-") {
-      pending_ = std::make_unique<PendingFile>(*path_);
-      write_file_atomically(pending_->temp_path(), text_);
-    }
+  JsonOutput(const std::optional<fs::path>& path, const nlohmann::ordered_json& content) {
+    if (!path) return;
+    file_.emplace(*path, "--json");
+    if (*path != "-") file_->write(content.dump(2) + "\n");
+    else text_ = content.dump(2) + "\n";  // stdout is written only once everything else succeeded
   }
   void commit() {
-    if (!path_) return;
-    if (*path_ == "-") write_file_atomically("-", text_);
-    else pending_->commit();
+    if (!file_) return;
+    if (!text_.empty()) file_->write(text_);
+    file_->commit();
   }
 
  private:
-  std::optional<fs::path> path_;
+  std::optional<OutputFile> file_;
   std::string text_;
-  std::unique_ptr<PendingFile> pending_;
 };
+
+// --update is read and rewritten on purpose; --json must differ from it and from every input.
+void check_paths(std::initializer_list<std::pair<const std::optional<fs::path>*, const char*>> inputs,
+                 const std::optional<fs::path>& json) {
+  PathRoles roles;
+  for (const auto& [path, option] : inputs)
+    if (*path) roles.input(**path, option);
+  if (json) roles.output_file(*json, "--json");
+  roles.check();
+}
 
 struct FsrOptions {
   fs::path samples;
@@ -62,6 +72,8 @@ struct FsrOptions {
 };
 
 int run_fsr(const FsrOptions& o) {
+  const std::optional<fs::path> samples = o.samples;
+  check_paths({{&samples, "--samples"}, {&o.gripped, "--gripped"}, {&o.update, "--update"}}, o.json);
   std::optional<Geometry> geometry;
   if (o.update) geometry = load_geometry(*o.update);
   const FsrRecording recording = load_fsr_recording(o.samples, o.gripped, o.params.adc_bits);
@@ -95,18 +107,19 @@ void add_fsr(CLI::App& calibrate, Runner& run) {
   cmd->add_option("--json", o->json, "write the numbers as JSON (- for stdout)");
   cmd->add_option("--margin-sigmas", o->params.k, "required margin on each side, in noise standard deviations")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1000.0));
+      ->check(number_in(0.0, 1000.0, "0 .. 1000"));
   cmd->add_option("--min-response", o->params.min_response,
                   "counts the gripped mean must rise above the released mean, else the cell is dead")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 65535.0));
+      ->check(number_in(0.0, 65535.0, "0 .. 65535"));
   cmd->add_option("--per-cell-spread", o->params.per_cell_spread,
                   "per-cell thresholds differing by more than this many counts are recommended")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 65535.0));
+      ->check(number_in(0.0, 65535.0, "0 .. 65535"));
   cmd->add_option("--adc-bits", o->params.adc_bits, "ADC resolution (the paper's Arduino: 10)")
       ->capture_default_str()
       ->check(CLI::Range(1, 16));
+  set_example(cmd, "edgep4 calibrate fsr --samples examples/fsr-calibration.csv --json fsr-calibration.json");
   cmd->callback([o, &run] { run = [o] { return run_fsr(*o); }; });
 }
 
@@ -117,6 +130,7 @@ struct ScaleOptions {
 };
 
 int run_scale(const ScaleOptions& o) {
+  check_paths({{&o.update, "--update"}}, o.json);
   std::optional<Geometry> geometry;
   ScaleRequirements req = o.req;
   if (o.update) {
@@ -144,17 +158,17 @@ void add_scale(CLI::App& calibrate, Runner& run) {
   auto* cmd = calibrate.add_subcommand("scale", "fixed-point position multiplier from device ranges and resolutions");
   cmd->add_option("--workspace", o->req.workspace_mm, "operator device workspace: positions lie within +-MM")
       ->required()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--resolution-um", o->req.resolution_um, "operator device position resolution in um")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--robot-reach-mm", o->req.robot_reach_mm, "robot positions lie within +-MM (feedback travels too)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--robot-resolution-um", o->req.robot_resolution_um, "robot position resolution in um")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--quaternion-units", o->req.quaternion_units, "quaternion multiplier echoed into the snippet")
       ->capture_default_str()
-      ->check(CLI::Range(1.0, 32767.0));
+      ->check(number_in(1.0, 32767.0, "1 .. 32767"));
   cmd->add_option("--min-exponent", o->req.min_exponent, "smallest power of ten tried")
       ->capture_default_str()
       ->check(CLI::Range(-6, 9));
@@ -163,6 +177,7 @@ void add_scale(CLI::App& calibrate, Runner& run) {
       ->check(CLI::Range(-6, 9));
   cmd->add_option("--update", o->update, "geometry file whose scales.position_units_per_mm is replaced (atomically)");
   cmd->add_option("--json", o->json, "write the numbers as JSON (- for stdout)");
+  set_example(cmd, "edgep4 calibrate scale --workspace 215 --resolution-um 55");
   cmd->callback([o, &run] {
     if (o->req.min_exponent > o->req.max_exponent)
       throw CLI::ValidationError("--min-exponent", "must not exceed --max-exponent");
@@ -205,6 +220,8 @@ const TaskBinding& tremor_binding(const TaskConfig& config, const std::optional<
 }
 
 int run_tremor(const TremorOptions& o) {
+  const std::optional<fs::path> hold = o.hold;
+  check_paths({{&hold, "--hold"}, {&o.tasks, "--tasks"}}, o.json);
   HoldInputOptions input;
   TremorCalibrationParams params = o.params;
   if (o.tasks) {
@@ -242,7 +259,7 @@ void add_tremor(CLI::App& calibrate, Runner& run) {
                   "tasks file: scales, UDP port, FSR cells, and the tremor binding's task id and rule options");
   cmd->add_option("--binding", o->binding, "tremor_suppression binding in --tasks (default: the only one)");
   cmd->add_option("--position-units-per-mm", o->units_per_mm, "fixed-point position scale (default 100)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--udp-port", o->udp_port, "pcap: UDP destination port of EdgeP4 frames (default 18007)");
   cmd->add_option("--fsr-cells", o->fsr_cells, "pcap: FSR cells in the header (default 15)")
       ->check(CLI::Range(1u, wire::kMaxFsrCells));
@@ -251,15 +268,16 @@ void add_tremor(CLI::App& calibrate, Runner& run) {
       ->check(CLI::Range(0u, 60000u));
   cmd->add_option("--quantile", o->params.quantile, "quantile of the per-sample L1 excursion the threshold doubles")
       ->capture_default_str()
-      ->check(CLI::Range(0.5, 1.0));
+      ->check(number_in(0.5, 1.0, "0.5 .. 1"));
   cmd->add_option("--detrend-window-s", o->params.detrend_window_s,
                   "moving-average window that defines the voluntary component")
       ->capture_default_str()
-      ->check(CLI::Range(0.05, 10.0));
+      ->check(number_in(0.05, 10.0, "0.05 .. 10"));
   cmd->add_option("--candidates", o->params.candidates_mm, "candidate thresholds in mm (comma-separated)")
       ->delimiter(',')
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1000.0));
+      ->check(number_in(0.0, 1000.0, "0 .. 1000"));
+  set_example(cmd, "edgep4 calibrate tremor --hold hold.pcap --tasks examples/tasks-operator.json");
   cmd->callback([o, &run] { run = [o] { return run_tremor(*o); }; });
 }
 
@@ -268,6 +286,7 @@ void add_tremor(CLI::App& calibrate, Runner& run) {
 void add_calibrate(CLI::App& app, Runner& run) {
   auto* calibrate = app.add_subcommand("calibrate", "Measure the FSR threshold, position scale or tremor threshold from recordings");
   calibrate->require_subcommand(1);
+  set_example(calibrate, "edgep4 calibrate scale --workspace 215 --resolution-um 55");
   add_fsr(*calibrate, run);
   add_scale(*calibrate, run);
   add_tremor(*calibrate, run);

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "option_checks.h"
 #include "deploy.h"
 #include "deploy_state.h"
 #include "error.h"
@@ -40,8 +41,8 @@ std::chrono::milliseconds seconds(double s, const std::string& option) {
 void add_deploy(CLI::App& app, Runner& run) {
   auto args = std::make_shared<DeployArgs>();
   auto* cmd = app.add_subcommand("deploy", "Build a rendered design, load it onto a switch and verify it (transactional)");
-  cmd->add_option("--target", args->target, "agilio or bmv2")->required();
-  auto* dir = cmd->add_option("--dir", args->dir, "rendered directory (edgep4 render --out)");
+  cmd->add_option("--target", args->target, "agilio or bmv2")->required()->check(CLI::IsMember({"agilio", "bmv2"}));
+  auto* dir = cmd->add_option("--dir", args->dir, "rendered directory (edgep4 render -o); this or --inventory");
   auto* rte = cmd->add_option("--rte", args->rte,
                               "agilio: RTE HOST:PORT (default 127.0.0.1:20206); bmv2: Thrift HOST:PORT (default 127.0.0.1:9090)");
   auto* inv = cmd->add_option("--inventory", args->inventory, "JSON file: switches [{name, target, rte, dir}], deployed in order");
@@ -59,8 +60,13 @@ void add_deploy(CLI::App& app, Runner& run) {
                 "agilio: build and design-load even when only user_config.json changed (default: config-reload)");
   cmd->add_option("-i,--interface", args->interfaces, "bmv2: start simple_switch with PORT@IFACE, repeatable (else attach to a running one)");
   cmd->add_option("--p4c-flag", args->p4c_flags, "bmv2: extra p4c-bm2-ss argument, repeatable");
-  cmd->add_option("--ready-timeout", args->ready_timeout_s, "bmv2: seconds to wait for the Thrift port")->capture_default_str();
-  cmd->add_option("--connect-timeout", args->connect_timeout_s, "seconds for the reachability check")->capture_default_str();
+  cmd->add_option("--ready-timeout", args->ready_timeout_s, "bmv2: seconds to wait for the Thrift port")
+      ->check(number_in(0.001, 86400, "0.001 .. 86400"))
+      ->capture_default_str();
+  cmd->add_option("--connect-timeout", args->connect_timeout_s, "seconds for the reachability check")
+      ->check(number_in(0.001, 86400, "0.001 .. 86400"))
+      ->capture_default_str();
+  set_example(cmd, "edgep4 deploy --target agilio --dir rendered-robot --rte 10.0.0.12:20206 --dry-run");
 
   cmd->callback([args, &run] {
     run = [args]() -> int {
@@ -96,7 +102,7 @@ void add_deploy(CLI::App& app, Runner& run) {
         return 0;
       }
       const std::uint16_t default_port = o.target == DeployTarget::agilio ? kRteDefaultPort : kBmv2DefaultThriftPort;
-      o.endpoint = parse_endpoint(args->rte.empty() ? "127.0.0.1" : args->rte, default_port, "--rte");
+      o.endpoint = parse_endpoint(args->rte.empty() ? fmt::format("127.0.0.1:{}", default_port) : args->rte, default_port, "--rte");
       o.rendered_dir = args->dir;
       o.switch_name = args->name.empty() ? o.endpoint.str() : args->name;
       check_deploy_inputs(o);

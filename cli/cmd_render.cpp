@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "error.h"
+#include "path_roles.h"
 #include "render.h"
 
 namespace edgep4::cli {
@@ -16,12 +17,15 @@ void add_render(CLI::App& app, Runner& run) {
     std::string tasks, target, out, templates, export_dir;
   };
   auto opt = std::make_shared<Options>();
-  cmd->add_option("--tasks", opt->tasks, "task configuration (tasks.json, as simulate reads it)");
-  cmd->add_option("--target", opt->target, "agilio (Netronome, P4 + MicroC) or bmv2 (simple_switch, pure P4)");
-  cmd->add_option("--out", opt->out, "output directory (written as a whole; an existing one is replaced)");
+  cmd->add_option("--tasks", opt->tasks, "task configuration (tasks.json, as simulate reads it); required");
+  cmd->add_option("--target", opt->target, "agilio (Netronome, P4 + MicroC) or bmv2 (simple_switch, pure P4); required")
+      ->check(CLI::IsMember({"agilio", "bmv2"}));
+  cmd->add_option("-o,--out", opt->out,
+                  "output directory: new, empty, or an earlier render output (replaced as a whole)");
   cmd->add_option("--templates", opt->templates, "directory of templates replacing the embedded ones by file name");
   cmd->add_option("--export-templates", opt->export_dir,
                   "write the embedded templates into this new directory (to customise) and exit");
+  set_example(cmd, "edgep4 render --tasks examples/tasks-robot.json --target agilio -o rendered-robot");
   cmd->callback([opt, &run] {
     run = [opt] {
       if (!opt->export_dir.empty()) {
@@ -33,6 +37,11 @@ void add_render(CLI::App& app, Runner& run) {
         throw InputError("render: --tasks, --target and --out are required");
       const auto target = parse_render_target(opt->target);
       if (!target) throw InputError(fmt::format("--target: unknown target '{}' (expected agilio or bmv2)", opt->target));
+      PathRoles()
+          .input(opt->tasks, "--tasks")
+          .input(opt->templates, "--templates")
+          .output_directory(opt->out, "--out")
+          .check();
       RenderRequest request{opt->tasks, *target, std::nullopt};
       if (!opt->templates.empty()) request.templates_dir = opt->templates;
       const RenderedProgram program = render_program(request);

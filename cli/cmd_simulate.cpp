@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "error.h"
+#include "path_roles.h"
 #include "simulate.h"
 #include "task_config.h"
 
@@ -23,14 +24,17 @@ void add_simulate(CLI::App& app, Runner& run) {
   };
   auto o = std::make_shared<Options>();
   auto* cmd = app.add_subcommand("simulate", "Run captures through the reference model of an EdgeP4 switch");
-  cmd->add_option("--tasks", o->tasks, "task configuration (docs/tasks.md)")->required();
+  cmd->add_option("--tasks", o->tasks, "task configuration (tasks.md in the documentation)")->required();
   cmd->add_option("--in", o->inputs,
                   "input capture FILE or FILE:PORT (ingress port; default: the tasks file's default_ingress_port); "
                   "repeatable, frames are merged by timestamp")
       ->required();
-  cmd->add_option("--out", o->out, "output directory: port-<n>.pcap, decisions.csv, summary.json");
+  cmd->add_option("-o,--out", o->out,
+                  "output directory: port-<n>.pcap, decisions.csv, summary.json (new, empty, or an earlier "
+                  "simulate output)");
   cmd->add_flag("--bench", o->bench, "measure the model's packets per second over the inputs (writes nothing)");
   cmd->add_option("--bench-seconds", o->bench_seconds, "minimum duration of --bench")->capture_default_str();
+  set_example(cmd, "edgep4 simulate --tasks examples/tasks-operator.json --in hold.pcap -o sim-operator");
   cmd->callback([o, &run] {
     run = [o] {
       const TaskConfig config = load_tasks(o->tasks);
@@ -44,6 +48,10 @@ void add_simulate(CLI::App& app, Runner& run) {
         return 0;
       }
       if (o->out.empty()) throw InputError("option --out is required (or use --bench)");
+      PathRoles roles;
+      roles.input(o->tasks, "--tasks");
+      for (const auto& in : inputs) roles.input(in.file, "--in");
+      roles.output_directory(o->out, "--out").check();
       const SimulationStats stats = simulate_to_directory(config, inputs, o->out, &std::cerr);
       std::cout << simulation_report(config, stats);
       std::cout << fmt::format("wrote {}: decisions.csv, summary.json", o->out);

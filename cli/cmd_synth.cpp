@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "option_checks.h"
 #include "error.h"
 #include "geometry.h"
 #include "synth.h"
@@ -21,20 +22,23 @@ struct Common {
   std::uint64_t seed = 1;
   std::string vlan = "100";
   unsigned pcp = 6;
-  double seconds = 0;  // 0: the task's default
-  double rate = 0;     // 0: the generator's default
-  std::optional<unsigned> tid;  // unset: the generator's default
-  double jitter_us = -1;
+  // Unset: the task's or the generator's default. A given value is always used or refused,
+  // never quietly replaced by the default.
+  std::optional<double> seconds;
+  std::optional<double> rate;
+  std::optional<unsigned> tid;
+  std::optional<double> jitter_us;
 };
 
 void add_common(CLI::App* cmd, Common& c) {
-  cmd->add_option("-o,--output", c.output, "output capture (pcap, nanosecond timestamps)")->required();
+  cmd->add_option("-o,--out", c.output, "output capture (pcap, nanosecond timestamps)")->required();
   cmd->add_option("--csv", c.csv, "also write the frames as CSV");
   cmd->add_option("--seed", c.seed, "random seed: same seed, byte-identical output")->capture_default_str();
-  cmd->add_option("--seconds", c.seconds, "trace duration");
-  cmd->add_option("--rate", c.rate, "frames per second");
+  cmd->add_option("--seconds", c.seconds, "trace duration (default: the task's)")->check(positive_number());
+  cmd->add_option("--rate", c.rate, "frames per second (default 1000)")->check(positive_number());
   cmd->add_option("--tid", c.tid, "task id written into TID (0..16383)")->check(CLI::Range(0, 0x3FFF));
-  cmd->add_option("--jitter-us", c.jitter_us, "sender timing jitter, sigma in microseconds");
+  cmd->add_option("--jitter-us", c.jitter_us, "sender timing jitter, sigma in microseconds")
+      ->check(non_negative_number());
   cmd->add_option("--vlan", c.vlan, "802.1Q VLAN id (0..4094), or 'none' for untagged frames")->capture_default_str();
   cmd->add_option("--pcp", c.pcp, "802.1Q priority (0..7)")->check(CLI::Range(0, 7))->capture_default_str();
 }
@@ -81,7 +85,7 @@ void add_operator(CLI::App* synth, Runner& run) {
   struct Options {
     Common common;
     std::string task;
-    double update_hz = 0;
+    std::optional<double> update_hz;
     double tremor_um = 75;
     double drift = 0.2;
     double quantum_mm = 0.055;
@@ -95,32 +99,39 @@ void add_operator(CLI::App* synth, Runner& run) {
       ->required()
       ->check(CLI::IsMember({"spiral", "line", "hold"}));
   add_common(cmd, o->common);
-  cmd->add_option("--update-hz", o->update_hz, "how often the host reads a fresh position (default: every frame)");
-  cmd->add_option("--tremor-um", o->tremor_um, "peak tremor amplitude in micrometres")->capture_default_str();
-  cmd->add_option("--drift", o->drift, "RMS speed of the slow postural drift, mm/s")->capture_default_str();
-  cmd->add_option("--quantum-mm", o->quantum_mm, "position resolution of the haptic device, mm")
+  cmd->add_option("--update-hz", o->update_hz, "how often the host reads a fresh position (default: every frame)")
+      ->check(positive_number());
+  cmd->add_option("--tremor-um", o->tremor_um, "peak tremor amplitude in micrometres")
+      ->check(non_negative_number())
+      ->capture_default_str();
+  cmd->add_option("--drift", o->drift, "RMS speed of the slow postural drift, mm/s")
+      ->check(non_negative_number())
+      ->capture_default_str();
+  cmd->add_option("--quantum-mm", o->quantum_mm, "position resolution of the haptic device, mm (0: exact)")
+      ->check(non_negative_number())
       ->capture_default_str();
   cmd->add_option("--fsr-cells", o->fsr_cells, "FSR fields in the header (sent as 0)")
       ->check(CLI::Range(1u, wire::kMaxFsrCells))
       ->capture_default_str();
-  cmd->add_option("--position-units-per-mm", o->units_per_mm, "fixed-point position scale")->capture_default_str();
+  cmd->add_option("--position-units-per-mm", o->units_per_mm, "fixed-point position scale")
+      ->check(positive_number())
+      ->capture_default_str();
   cmd->add_option("--press", o->presses, "hold button b1 from START to END seconds (repeatable)");
+  set_example(cmd, "edgep4 synth operator --task hold -o hold.pcap");
   cmd->callback([o, &run] {
     run = [o] {
       OperatorTraceOptions t;
       t.task = *operator_task_from_name(o->task);
-      t.seconds = o->common.seconds > 0 ? o->common.seconds : default_task_seconds(t.task);
-      if (o->common.rate > 0) t.rate_hz = o->common.rate;
-      t.update_hz = o->update_hz > 0 ? o->update_hz : t.rate_hz;
+      t.seconds = o->common.seconds.value_or(default_task_seconds(t.task));
+      if (o->common.rate) t.rate_hz = *o->common.rate;
+      t.update_hz = o->update_hz.value_or(t.rate_hz);
       t.seed = o->common.seed;
       if (o->common.tid) t.tid = static_cast<std::uint16_t>(*o->common.tid);
-      if (o->common.jitter_us >= 0) t.jitter_us = o->common.jitter_us;
+      if (o->common.jitter_us) t.jitter_us = *o->common.jitter_us;
       t.tremor_um = o->tremor_um;
       t.drift_mm_per_s = o->drift;
       t.quantum_mm = o->quantum_mm;
       t.fsr_cells = o->fsr_cells;
-      if (!(o->units_per_mm > 0))
-        throw InputError(fmt::format("option --position-units-per-mm = {}: must be > 0", o->units_per_mm));
       t.scales.position_units_per_mm = o->units_per_mm;
       for (const auto& p : o->presses) t.presses.push_back(parse_press(p));
       OperatorTrace trace(t);
@@ -140,7 +151,7 @@ void add_grip(CLI::App* synth, Runner& run) {
     std::string grip_case = "tilted";
     std::optional<double> angle;
     std::optional<double> offset;
-    double open_seconds = -1;
+    std::optional<double> open_seconds;
   };
   auto o = std::make_shared<Options>();
   auto* cmd = synth->add_subcommand("grip", "Robot feedback with FSR readings for a grip scenario");
@@ -149,9 +160,13 @@ void add_grip(CLI::App* synth, Runner& run) {
   cmd->add_option("--case", o->grip_case, "tilted (tool at --angle/--offset), correct, or empty (closed on nothing)")
       ->check(CLI::IsMember({"tilted", "correct", "empty"}))
       ->capture_default_str();
-  cmd->add_option("--angle", o->angle, "tool axis against the array's column axis, degrees (tilted; default 30)");
-  cmd->add_option("--offset", o->offset, "tool axis offset from the base column, mm (tilted; default 0)");
-  cmd->add_option("--open-seconds", o->open_seconds, "gripper still open at the start (default 0.2)");
+  cmd->add_option("--angle", o->angle, "tool axis against the array's column axis, degrees (tilted; default 30)")
+      ->check(number_in(-90, 90, "-90 .. 90"));
+  cmd->add_option("--offset", o->offset, "tool axis offset from the base column, mm (tilted; default 0)")
+      ->check(finite_number());
+  cmd->add_option("--open-seconds", o->open_seconds, "gripper still open at the start (default 0.2)")
+      ->check(non_negative_number());
+  set_example(cmd, "edgep4 synth grip --case tilted --angle 30 -o grip.pcap");
   cmd->callback([o, &run] {
     run = [o] {
       GripTraceOptions g;
@@ -162,12 +177,12 @@ void add_grip(CLI::App* synth, Runner& run) {
                                      o->grip_case));
       if (o->angle) g.angle_deg = *o->angle;
       if (o->offset) g.offset_mm = *o->offset;
-      if (o->common.seconds > 0) g.seconds = o->common.seconds;
-      if (o->common.rate > 0) g.rate_hz = o->common.rate;
-      if (o->open_seconds >= 0) g.open_seconds = o->open_seconds;
+      if (o->common.seconds) g.seconds = *o->common.seconds;
+      if (o->common.rate) g.rate_hz = *o->common.rate;
+      if (o->open_seconds) g.open_seconds = *o->open_seconds;
       g.seed = o->common.seed;
       if (o->common.tid) g.tid = static_cast<std::uint16_t>(*o->common.tid);
-      if (o->common.jitter_us >= 0) g.jitter_us = o->common.jitter_us;
+      if (o->common.jitter_us) g.jitter_us = *o->common.jitter_us;
       GripTrace trace(g);
       SynthSourceOf<GripTrace> source(trace);
       const auto n = write_synth_outputs(source, robot_to_operator_addressing(vlan_tci(o->common)),
@@ -184,6 +199,7 @@ void add_grip(CLI::App* synth, Runner& run) {
 void add_synth(CLI::App& app, Runner& run) {
   auto* synth = app.add_subcommand("synth", "Synthesise realistic EdgeP4 traffic (operator traces, grip feedback)");
   synth->require_subcommand(1);
+  set_example(synth, "edgep4 synth operator --task hold -o hold.pcap");
   add_operator(synth, run);
   add_grip(synth, run);
 }

@@ -25,20 +25,21 @@ struct TaskArgs {
 void add_task(CLI::App& app, Runner& run) {
   auto args = std::make_shared<TaskArgs>();
   auto* cmd = app.add_subcommand("task", "Apply a changed tasks file to a deployed switch with rule edits only (no reprogramming)");
-  cmd->add_option("--target", args->target, "agilio or bmv2")->required();
+  cmd->add_option("--target", args->target, "agilio or bmv2")->required()->check(CLI::IsMember({"agilio", "bmv2"}));
   cmd->add_option("--tasks", args->tasks, "the new tasks file (same schema as render/simulate)")->required();
   cmd->add_option("--rte", args->rte,
                   "agilio: RTE HOST:PORT (default 127.0.0.1:20206); bmv2: Thrift HOST:PORT (default 127.0.0.1:9090)");
   cmd->add_flag("--dry-run", args->dry_run, "print the changes and every command, execute nothing");
   cmd->add_option("--state-dir", args->state_dir, "where deploy recorded the switch (default as for deploy)");
   cmd->add_option("--sdk", args->sdk, "agilio: Netronome SDK directory (rtecli in SDK/p4/bin or SDK/bin)")->capture_default_str();
+  set_example(cmd, "edgep4 task --target agilio --tasks examples/tasks-robot.json --rte 10.0.0.12:20206 --dry-run");
   cmd->callback([args, &run] {
     run = [args]() -> int {
       TaskOptions o;
       o.target = parse_target(args->target, "--target");
       o.tasks_file = args->tasks;
       const std::uint16_t default_port = o.target == DeployTarget::agilio ? kRteDefaultPort : kBmv2DefaultThriftPort;
-      o.endpoint = parse_endpoint(args->rte.empty() ? "127.0.0.1" : args->rte, default_port, "--rte");
+      o.endpoint = parse_endpoint(args->rte.empty() ? fmt::format("127.0.0.1:{}", default_port) : args->rte, default_port, "--rte");
       o.state_root = args->state_dir.empty() ? default_state_root() : std::filesystem::path(args->state_dir);
       o.sdk = args->sdk;
       o.dry_run = args->dry_run;

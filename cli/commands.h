@@ -20,6 +20,10 @@ void add_calibrate(CLI::App& app, Runner& run);
 void add_analyze(CLI::App& app, Runner& run);
 void add_replay(CLI::App& app, Runner& run);
 
+// Ends the subcommand's --help with one command that works from a source checkout (the
+// suite runs every one of them: tests/cli_examples_test.cpp).
+void set_example(CLI::App* cmd, const std::string& example);
+
 // Exit codes: 0 ok, 1 runtime failure (a tool or a write failed), 2 bad input or usage.
 int run_guarded(const Runner& run);
 

@@ -5,6 +5,8 @@
 
 namespace edgep4::cli {
 
+void set_example(CLI::App* cmd, const std::string& example) { cmd->footer("\nExample:\n  " + example + "\n"); }
+
 int run_guarded(const Runner& run) {
   if (!run) return 2;
   try {

@@ -8,6 +8,12 @@ foreach(src ${EDGEP4_FUZZ_SOURCES})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   if(EDGEP4_TESTS)
     # Regression: replay the seed corpus (no mutation) as part of ctest in fuzz builds.
-    add_test(NAME ${name}_corpus COMMAND ${name} -runs=0 ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+    # frame_decoder_fuzz's seeds are in corpus/, every other target's in corpus-<target>/.
+    if(name STREQUAL "frame_decoder_fuzz")
+      set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+    else()
+      set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus-${name})
+    endif()
+    add_test(NAME ${name}_corpus COMMAND ${name} -runs=0 ${corpus})
   endif()
 endforeach()

@@ -5,7 +5,7 @@
 #include <optional>
 
 #include "report_output.h"
-#include "atomic_output.h"
+#include "output_file.h"
 #include "error.h"
 #include "fixed_point.h"
 
@@ -22,17 +22,11 @@ std::string csv_field(const std::string& s) {
 }  // namespace
 
 struct FrameCsvWriter::Impl {
-  std::filesystem::path final_path;
-  std::optional<PendingFile> file;
-  std::FILE* out = nullptr;
+  std::optional<OutputFile> out;
   fmt::memory_buffer row;
   const std::string* last_capture = nullptr;
   std::string quoted_capture;
   double units_per_mm = 100.0;
-  std::vector<char> buffer;  // stdio buffer; must outlive `out`
-  ~Impl() {
-    if (out) std::fclose(out);
-  }
 };
 
 const char* FrameCsvWriter::header() {
@@ -40,15 +34,10 @@ const char* FrameCsvWriter::header() {
          "ingress_port,egress_port,task_kind,flags,residence_ns,x_mm,y_mm,z_mm\n";
 }
 
-FrameCsvWriter::FrameCsvWriter(const std::filesystem::path& file) : impl_(std::make_unique<Impl>()) {
-  impl_->final_path = file;
-  impl_->file.emplace(file);
-  impl_->out = std::fopen(impl_->file->temp_path().c_str(), "wb");
-  if (!impl_->out)
-    throw InputError(fmt::format("{}: cannot create CSV file: {}", file.string(), std::strerror(errno)));
-  impl_->buffer.resize(1 << 16);
-  std::setvbuf(impl_->out, impl_->buffer.data(), _IOFBF, impl_->buffer.size());
-  std::fputs(header(), impl_->out);
+FrameCsvWriter::FrameCsvWriter(const std::filesystem::path& file, const std::string& option)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->out.emplace(file, option);
+  impl_->out->write(header());
 }
 
 FrameCsvWriter::~FrameCsvWriter() = default;
@@ -76,16 +65,10 @@ void FrameCsvWriter::write(const FrameRecord& r) {
   if (r.has_residence) fmt::format_to(it, "{}", r.residence_ns);
   fmt::format_to(it, ",{},{},{}\n", from_fixed16(c.x, m.units_per_mm), from_fixed16(c.y, m.units_per_mm),
                  from_fixed16(c.z, m.units_per_mm));
-  std::fwrite(m.row.data(), 1, m.row.size(), m.out);
+  m.out->write(std::string_view(m.row.data(), m.row.size()));
   ++rows_;
 }
 
-void FrameCsvWriter::commit() {
-  if (std::fflush(impl_->out) != 0 || std::ferror(impl_->out))
-    throw RuntimeError(fmt::format("{}: write failed: {}", impl_->final_path.string(), std::strerror(errno)));
-  std::fclose(impl_->out);
-  impl_->out = nullptr;
-  impl_->file->commit();
-}
+void FrameCsvWriter::commit() { impl_->out->commit(); }
 
 }  // namespace edgep4

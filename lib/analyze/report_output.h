@@ -28,7 +28,8 @@ std::string undecodable_reasons(const CaptureReport& capture);
 // One row per decoded frame, written to a temporary file that appears on commit().
 class FrameCsvWriter {
  public:
-  explicit FrameCsvWriter(const std::filesystem::path& file);
+  // "-" is standard output; `option` names the flag in messages.
+  explicit FrameCsvWriter(const std::filesystem::path& file, const std::string& option = "--csv");
   ~FrameCsvWriter();
   void write(const FrameRecord& record);
   void commit();

@@ -2,7 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <set>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -136,15 +141,136 @@ void JsonField::expect_only_keys(const std::vector<std::string>& allowed) const 
   }
 }
 
+namespace {
+
+constexpr std::uintmax_t kMaxTextFileBytes = 512ull << 20;
+
+// Where the parser is, as the field path the rest of EdgeP4 reports ("tasks[1].threshold_mm"),
+// kept from nlohmann's callback events so a parse error can name the field and not only a
+// byte offset. Duplicate keys and nesting depth are checked here because nlohmann accepts
+// both silently (last key wins; recursion until the stack runs out).
+class StrictJsonChecker {
+ public:
+  StrictJsonChecker(const std::string& name, const std::string& text) : name_(name), text_(text) {}
+
+  bool operator()(int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using E = nlohmann::json::parse_event_t;
+    switch (event) {
+      case E::object_start:
+      case E::array_start:
+        if (depth >= kMaxJsonDepth)
+          throw InputError(fmt::format("{}: field '{}': nested deeper than {} levels", name_, path(), kMaxJsonDepth));
+        frames_.push_back({event == E::array_start, 0, {}, {}});
+        break;
+      case E::key: {
+        Frame& f = frames_.back();
+        f.key = parsed.get<std::string>();
+        if (!f.keys.insert(f.key).second)
+          throw InputError(fmt::format("{}: field '{}': duplicate key (JSON readers disagree on which one counts, "
+                                       "so EdgeP4 refuses both)",
+                                       name_, path()));
+        break;
+      }
+      case E::object_end:
+      case E::array_end:
+        frames_.pop_back();
+        element_done();
+        break;
+      case E::value:
+        element_done();
+        break;
+    }
+    return true;
+  }
+
+  // The field being read when the parser stopped.
+  std::string path() const {
+    std::string p;
+    for (const Frame& f : frames_) {
+      if (f.array) p += fmt::format("[{}]", f.index);
+      else if (!f.key.empty()) p += (p.empty() ? "" : ".") + f.key;
+    }
+    return p.empty() ? "(top level)" : p;
+  }
+
+ private:
+  struct Frame {
+    bool array;
+    std::size_t index;
+    std::set<std::string> keys;
+    std::string key;
+  };
+  void element_done() {
+    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+  }
+  const std::string& name_;
+  const std::string& text_;
+  std::vector<Frame> frames_;
+};
+
+std::string line_and_column(const std::string& text, std::size_t byte) {
+  std::size_t line = 1, col = 1;
+  for (std::size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return fmt::format("{}:{}", line, col);
+}
+
+// nlohmann's out_of_range text is "[json.exception.out_of_range.406] number overflow parsing '1e999'".
+std::string offending_token(const std::string& what) {
+  const auto open = what.find('\'');
+  const auto close = what.rfind('\'');
+  if (open == std::string::npos || close <= open) return "";
+  return what.substr(open + 1, close - open - 1);
+}
+
+}  // namespace
+
+nlohmann::json parse_json_strictly(const std::string& text, const std::string& name) {
+  StrictJsonChecker checker(name, text);
+  try {
+    return nlohmann::json::parse(
+        text, [&checker](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+          return checker(depth, event, parsed);
+        });
+  } catch (const nlohmann::json::parse_error& e) {
+    // Byte offsets are useless to a person; turn them into line:column.
+    throw InputError(fmt::format("{}:{}: invalid JSON (in field '{}')", name, line_and_column(text, e.byte),
+                                 checker.path()));
+  } catch (const nlohmann::json::out_of_range& e) {
+    throw InputError(fmt::format("{}: field '{}' = {}: number out of range (JSON numbers here must fit a double, "
+                                 "about ±1.8e308)",
+                                 name, checker.path(), offending_token(e.what())));
+  }
+}
+
 std::string read_text_file(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) throw InputError(fmt::format("{}: no such file", file.string()));
-  if (std::filesystem::is_directory(file, ec)) throw InputError(fmt::format("{}: is a directory", file.string()));
+  struct stat st {};
+  if (::stat(file.c_str(), &st) != 0) {
+    if (errno == ENOENT) throw InputError(fmt::format("{}: no such file", file.string()));
+    throw InputError(fmt::format("{}: cannot open for reading: {}", file.string(), std::strerror(errno)));
+  }
+  if (S_ISDIR(st.st_mode)) throw InputError(fmt::format("{}: is a directory", file.string()));
+  // A pipe (<(command)) is a fine input; a device like /dev/zero would be read forever.
+  if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode))
+    throw InputError(fmt::format("{}: is a device or socket, not a file EdgeP4 can read", file.string()));
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot open for reading", file.string()));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  std::string text;
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    text.append(chunk, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxTextFileBytes)
+      throw InputError(fmt::format("{}: larger than {} MiB: not a file EdgeP4 reads as text", file.string(),
+                                   kMaxTextFileBytes >> 20));
+  }
+  if (in.bad()) throw InputError(fmt::format("{}: read failed", file.string()));
+  return text;
 }
 
 JsonDocument JsonDocument::load(const std::filesystem::path& file) {
@@ -154,16 +280,7 @@ JsonDocument JsonDocument::load(const std::filesystem::path& file) {
 JsonDocument JsonDocument::parse(const std::string& text, const std::string& name) {
   JsonDocument doc;
   doc.file_ = std::make_shared<const std::string>(name);
-  try {
-    doc.json_ = std::make_shared<nlohmann::json>(nlohmann::json::parse(text));
-  } catch (const nlohmann::json::parse_error& e) {
-    // Byte offsets are useless to a person; turn them into line:column.
-    std::size_t line = 1, col = 1;
-    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-      if (text[i] == '\n') { ++line; col = 1; } else { ++col; }
-    }
-    throw InputError(fmt::format("{}:{}:{}: invalid JSON", name, line, col));
-  }
+  doc.json_ = std::make_shared<nlohmann::json>(parse_json_strictly(text, name));
   return doc;
 }
 

@@ -70,7 +70,17 @@ class JsonDocument {
   std::shared_ptr<nlohmann::json> json_;
 };
 
-// Reads a whole file; missing or unreadable files are InputErrors naming the path.
+// Deeper nesting than this is refused: no EdgeP4 file needs more than a handful of levels,
+// and unbounded depth is how a hostile file exhausts the stack.
+inline constexpr int kMaxJsonDepth = 64;
+
+// Parses `text` (named `name` in messages) refusing duplicate keys, nesting deeper than
+// kMaxJsonDepth and numbers no double can hold, each as an InputError naming the file, the
+// field path and the value. Every JSON file EdgeP4 reads from a user goes through this.
+nlohmann::json parse_json_strictly(const std::string& text, const std::string& name);
+
+// Reads a whole file (regular file or pipe, at most 512 MiB); missing, unreadable or
+// device paths are InputErrors naming the path.
 std::string read_text_file(const std::filesystem::path& file);
 
 }  // namespace edgep4

@@ -11,7 +11,7 @@
 #include <cstring>
 #include <ctime>
 
-#include "atomic_output.h"
+#include "output_file.h"
 #include "error.h"
 #include "json_input.h"
 
@@ -124,7 +124,7 @@ void SwitchState::begin() {
 }
 
 void SwitchState::commit(const DeploymentRecord& record) {
-  write_file_atomically(pending() / "deployment.json", record.to_json().dump(2) + "\n");
+  write_output_file(pending() / "deployment.json", record.to_json().dump(2) + "\n");
   std::error_code ec;
   const fs::path previous = dir_ / "previous";
   if (fs::is_directory(current(), ec)) {

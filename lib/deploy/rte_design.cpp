@@ -7,6 +7,7 @@
 
 #include "error.h"
 #include "json_input.h"
+#include "output_file.h"
 #include "p4_names.h"
 
 namespace edgep4 {
@@ -170,9 +171,7 @@ void respell_rte_keys_in_file(const std::filesystem::path& user_config, const Rt
   } catch (const nlohmann::json::exception& e) {
     throw RuntimeError(fmt::format("{}: not JSON: {}", user_config.string(), e.what()));
   }
-  std::ofstream out(user_config, std::ios::binary | std::ios::trunc);
-  out << respell_rte_keys(std::move(j), map).dump(2) << "\n";
-  if (!out) throw RuntimeError(fmt::format("{}: cannot write", user_config.string()));
+  write_output_file(user_config, respell_rte_keys(std::move(j), map).dump(2) + "\n");
 }
 
 std::string describe_respelt_keys(const RteKeyMap& map) {

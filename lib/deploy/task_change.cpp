@@ -12,6 +12,7 @@
 #include "deploy_state.h"
 #include "deploy_targets.h"
 #include "json_input.h"
+#include "output_file.h"
 #include "render.h"
 #include "rte_client.h"
 #include "rte_design.h"
@@ -65,9 +66,7 @@ void check_same_program(const TaskOptions& o, const RenderedProgram& next, const
 void write_new_rendered(SwitchState& state, const RenderedProgram& next) {
   copy_tree(state.current_dir(), state.pending());
   for (const auto& [name, content] : next.files) {
-    std::ofstream out(state.pending() / "rendered" / name, std::ios::binary | std::ios::trunc);
-    out << content;
-    if (!out) throw RuntimeError(fmt::format("{}: cannot write", (state.pending() / "rendered" / name).string()));
+    write_output_file(state.pending() / "rendered" / name, content);
   }
 }
 
@@ -346,14 +345,19 @@ std::size_t task_bmv2(const TaskOptions& o, ProcessRunner& runner, std::ostream&
 }  // namespace
 
 std::size_t run_task(const TaskOptions& o, ProcessRunner& runner, std::ostream& log) {
+  // The tasks file first: a broken one is reported as such whatever the switch holds.
+  const auto next = render_for(o);
   SwitchState state(o.state_root, o.target, o.endpoint);
   const auto record = state.current_record();
-  if (!record)
-    throw InputError(fmt::format("no deployment recorded for the {} switch at {} (in {}): deploy a rendered design first "
-                                 "with edgep4 deploy --target {} --rte {}",
-                                 target_name(o.target), o.endpoint.str(), state.dir().string(), target_name(o.target),
-                                 o.endpoint.str()));
-  const auto next = render_for(o);
+  if (!record) {
+    const std::string state_flag =
+        o.state_root == default_state_root() ? "" : fmt::format(" --state-dir {}", o.state_root.string());
+    throw InputError(fmt::format(
+        "no deployment recorded for the {0} switch at {1} (in {2}): render and deploy a design first, e.g.\n"
+        "  edgep4 render --tasks {3} --target {0} -o rendered\n"
+        "  edgep4 deploy --target {0} --dir rendered --rte {1}{4}",
+        target_name(o.target), o.endpoint.str(), state.dir().string(), o.tasks_file.string(), state_flag));
+  }
   check_same_program(o, next, state.current_dir() / "rendered");
   if (o.target == DeployTarget::agilio) return task_agilio(o, runner, log, state, *record, next);
   return task_bmv2(o, runner, log, state, *record, next);

@@ -8,6 +8,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <thread>
@@ -21,6 +22,37 @@ std::string Endpoint::str() const {
   if (host.find(':') != std::string::npos) return fmt::format("[{}]:{}", host, port);
   return fmt::format("{}:{}", host, port);
 }
+
+namespace {
+
+// RFC 1123 host names: dot-separated labels of letters, digits and '-', no label starting or
+// ending with '-'. Checked because the host is passed to rtecli and simple_switch_CLI as an
+// argument: "-x" would become an option there, and "host;rm -rf /" is no host at all.
+bool valid_host_name(const std::string& host) {
+  if (host.empty() || host.size() > 253) return false;
+  std::size_t label = 0;
+  char previous = '.';
+  for (char c : host) {
+    if (c == '.') {
+      if (label == 0 || previous == '-') return false;
+      label = 0;
+    } else if (std::isalnum(static_cast<unsigned char>(c)) || c == '-') {
+      if (label == 0 && c == '-') return false;
+      if (++label > 63) return false;
+    } else {
+      return false;
+    }
+    previous = c;
+  }
+  return label > 0 && previous != '-';
+}
+
+bool valid_ipv6(const std::string& host) {
+  in6_addr address{};
+  return ::inet_pton(AF_INET6, host.c_str(), &address) == 1;
+}
+
+}  // namespace
 
 Endpoint parse_endpoint(const std::string& text, std::uint16_t default_port, const std::string& origin) {
   auto bad = [&](const std::string& why) -> Endpoint {
@@ -44,8 +76,12 @@ Endpoint parse_endpoint(const std::string& text, std::uint16_t default_port, con
     port_text = text.substr(colon + 1);
   }
   if (host.empty()) return bad("no host");
+  if (text.front() == '[' ? !valid_ipv6(host) : !valid_host_name(host))
+    return bad(fmt::format("'{}' is not a host name or IP address", host));
+  if (port_text.empty())
+    return bad(text.back() == ':' ? "no port after ':'" : fmt::format("no port (the default is {})", default_port));
   Endpoint e{host, default_port};
-  if (!port_text.empty() || text.back() == ':') {
+  {
     unsigned long value = 0;
     std::size_t used = 0;
     try {

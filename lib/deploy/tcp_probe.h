@@ -15,7 +15,8 @@ struct Endpoint {
   std::string str() const;  // "host:port"
 };
 
-// "HOST:PORT" or "HOST" (then `default_port`); `origin` names the option or field for errors.
+// "HOST:PORT" or "[IPv6]:PORT"; the port is required (`default_port` is named in the message
+// when it is missing). `origin` names the option or field for errors.
 Endpoint parse_endpoint(const std::string& text, std::uint16_t default_port, const std::string& origin);
 
 // nullopt when a connection was accepted within `timeout`; otherwise why not

@@ -9,7 +9,8 @@
 #include <memory>
 #include <optional>
 
-#include "atomic_output.h"
+#include "output_directory.h"
+#include "output_file.h"
 #include "error.h"
 
 namespace edgep4 {
@@ -156,12 +157,9 @@ namespace {
 
 class DirectorySink : public DecisionSink {
  public:
-  DirectorySink(const TaskConfig& config, const fs::path& dir) : config_(config) {
-    for (std::uint16_t p : config.egress_ports()) writer_for(p, dir);
-    dir_ = dir;
-    csv_path_ = dir / "decisions.csv";
-    csv_.open(csv_path_, std::ios::binary);
-    if (!csv_) throw RuntimeError(fmt::format("{}: cannot create", csv_path_.string()));
+  DirectorySink(const TaskConfig& config, OutputDirectory& dir)
+      : config_(config), dir_(dir), csv_(dir.create("decisions.csv")) {
+    for (std::uint16_t p : config.egress_ports()) writer_for(p);
     buffer_ = "frame,sid,tid,task,verdict,reason,binding,ingress_port,egress_ports,timestamp_ns\n";
   }
 
@@ -177,7 +175,7 @@ class DirectorySink : public DecisionSink {
     for (const EgressFrame& e : d.emitted()) {
       fmt::format_to(out, "{}{}", first ? "" : ";", e.port);
       first = false;
-      writer_for(e.port, dir_).write(e.timestamp_ns, e.bytes);
+      writer_for(e.port).write(e.timestamp_ns, e.bytes);
     }
     fmt::format_to(out, ",{}\n", in.timestamp_ns);
     if (buffer_.size() > (1u << 20)) flush();
@@ -185,28 +183,25 @@ class DirectorySink : public DecisionSink {
 
   void commit() {
     flush();
-    csv_.close();
-    if (!csv_) throw RuntimeError(fmt::format("{}: write failed", csv_path_.string()));
+    csv_->commit();
     for (auto& [port, w] : writers_) w->commit();
   }
 
  private:
-  PcapWriter& writer_for(std::uint16_t port, const fs::path& dir) {
+  PcapWriter& writer_for(std::uint16_t port) {
     auto it = writers_.find(port);
     if (it == writers_.end())
-      it = writers_.emplace(port, std::make_unique<PcapWriter>(dir / fmt::format("port-{}.pcap", port))).first;
+      it = writers_.emplace(port, std::make_unique<PcapWriter>(dir_.create(fmt::format("port-{}.pcap", port)))).first;
     return *it->second;
   }
   void flush() {
-    csv_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    csv_->write(buffer_);
     buffer_.clear();
-    if (!csv_) throw RuntimeError(fmt::format("{}: write failed", csv_path_.string()));
   }
 
   const TaskConfig& config_;
-  fs::path dir_;
-  fs::path csv_path_;
-  std::ofstream csv_;
+  OutputDirectory& dir_;
+  std::unique_ptr<OutputFile> csv_;
   std::string buffer_;
   std::map<std::uint16_t, std::unique_ptr<PcapWriter>> writers_;
 };
@@ -324,8 +319,8 @@ SimulationStats simulate_to_directory(const TaskConfig& config, const std::vecto
     sources.push_back({readers.back().get(), in.port});
     total_bytes += readers.back()->file_size();
   }
-  PendingDirectory dir(out_dir);
-  DirectorySink sink(config, dir.path());
+  OutputDirectory dir(out_dir, "simulate", "--out");
+  DirectorySink sink(config, dir);
 
   const auto start = std::chrono::steady_clock::now();
   auto last_report = start;
@@ -343,7 +338,7 @@ SimulationStats simulate_to_directory(const TaskConfig& config, const std::vecto
   }
   SimulationStats stats = run_simulation(config, sources, &sink, report);
   sink.commit();
-  write_file_atomically(dir.path() / "summary.json", simulation_summary_json(config, inputs, stats).dump(2) + "\n");
+  dir.write_file("summary.json", simulation_summary_json(config, inputs, stats).dump(2) + "\n");
   dir.commit();
   return stats;
 }

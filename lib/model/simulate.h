@@ -97,7 +97,8 @@ SimulationStats run_simulation(const TaskConfig& config, std::span<const InputSo
                                const ProgressCallback& progress = {});
 
 // The whole job: DIR/port-<n>.pcap for every egress port of the configuration,
-// DIR/decisions.csv and DIR/summary.json, all or nothing (PendingDirectory). Progress on
+// DIR/decisions.csv and DIR/summary.json, all or nothing (OutputDirectory: DIR must be new,
+// empty or an earlier simulate output). Progress on
 // `progress` (if not null) for runs longer than a second.
 SimulationStats simulate_to_directory(const TaskConfig& config, const std::vector<SimulationInput>& inputs,
                                       const std::filesystem::path& out_dir, std::ostream* progress);

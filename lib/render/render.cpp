@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "atomic_output.h"
+#include "output_directory.h"
 #include "embedded_files.h"
 #include "error.h"
 #include "json_input.h"
@@ -93,27 +93,15 @@ RenderedProgram render_program(const RenderRequest& request) {
 }
 
 void write_rendered_program(const RenderedProgram& program, const fs::path& out_dir) {
-  PendingDirectory dir(out_dir);
-  for (const auto& [name, content] : program.files) {
-    std::ofstream f(dir.path() / name, std::ios::binary);
-    f.write(content.data(), static_cast<std::streamsize>(content.size()));
-    f.flush();
-    if (!f) throw RuntimeError(fmt::format("{}: cannot write {}", out_dir.string(), name));
-  }
+  OutputDirectory dir(out_dir, "render", "--out");
+  for (const auto& [name, content] : program.files) dir.write_file(name, content);
   dir.commit();
 }
 
 void export_templates(const fs::path& dir) {
-  std::error_code ec;
-  if (fs::exists(dir, ec)) throw InputError(fmt::format("{}: --export-templates: already exists", dir.string()));
-  PendingDirectory out(dir);
-  for (const EmbeddedFile& f : embedded_files()) {
-    const std::string name = fs::path(f.name).filename().string();
-    std::ofstream file(out.path() / name, std::ios::binary);
-    file.write(f.text().data(), static_cast<std::streamsize>(f.size));
-    file.flush();
-    if (!file) throw RuntimeError(fmt::format("{}: cannot write {}", dir.string(), name));
-  }
+  OutputDirectory out(dir, "render --export-templates", "--export-templates");
+  for (const EmbeddedFile& f : embedded_files())
+    out.write_file(fs::path(f.name).filename().string(), std::string_view(f.text().data(), f.size));
   out.commit();
 }
 

@@ -39,12 +39,12 @@ std::vector<std::string> agilio_program_build_flags();
 // input (names the file and field), RuntimeError for bugs in the embedded templates.
 RenderedProgram render_program(const RenderRequest& request);
 
-// Writes the files into `out_dir` through a temporary directory renamed into place: the
-// directory appears complete or not at all (an existing one is replaced only then).
+// Writes the files into `out_dir` (OutputDirectory: new, empty or an earlier render output),
+// complete or not at all.
 void write_rendered_program(const RenderedProgram& program, const std::filesystem::path& out_dir);
 
-// Writes the embedded templates and static P4 pieces into `dir` (created; must not exist)
-// for a user to customise and pass back with --templates.
+// Writes the embedded templates and static P4 pieces into `dir` (new, empty or an earlier
+// export) for a user to customise and pass back with --templates.
 void export_templates(const std::filesystem::path& dir);
 
 }  // namespace edgep4

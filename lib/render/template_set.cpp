@@ -8,6 +8,7 @@
 
 #include "embedded_files.h"
 #include "error.h"
+#include "output_directory.h"
 #include "json_input.h"
 
 namespace edgep4 {
@@ -152,6 +153,7 @@ void TemplateSet::override_from(const fs::path& dir) {
   std::sort(files.begin(), files.end());
   for (const auto& file : files) {
     const std::string file_name = file.filename().string();
+    if (file_name == OutputDirectory::kManifest) continue;  // written by --export-templates
     auto it = sources_.find(name_of_file(file_name));
     if (it == sources_.end() || it->second.file_name != file_name) {
       std::string known;

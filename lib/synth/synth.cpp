@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <numbers>
 
-#include "atomic_output.h"
+#include "output_file.h"
+#include "path_roles.h"
 #include "error.h"
 #include "pcap_io.h"
 
@@ -341,40 +341,37 @@ FrameAddressing robot_to_operator_addressing(std::optional<std::uint16_t> vlan_t
 
 std::uint64_t write_synth_outputs(SynthSource& source, const FrameAddressing& addressing, double units_per_mm,
                                   const fs::path& pcap, const std::optional<fs::path>& csv) {
-  PcapWriter writer(pcap);
-  std::optional<PendingFile> csv_file;
-  std::ofstream csv_out;
-  if (csv) {
-    csv_file.emplace(*csv);
-    csv_out.open(csv_file->temp_path(), std::ios::binary);
-    if (!csv_out) throw InputError(fmt::format("{}: cannot create output file", csv->string()));
-  }
+  PathRoles roles;
+  roles.output_file(pcap, "-o");
+  if (csv) roles.output_file(*csv, "--csv");
+  roles.check();
+  PcapWriter writer(pcap, "-o");
+  std::optional<OutputFile> csv_out;
+  if (csv) csv_out.emplace(*csv, "--csv");
   SynthFrame f;
   std::uint64_t n = 0;
+  std::string row;
   while (source.next(f)) {
     const std::vector<std::uint8_t> frame = build_edgep4_frame(addressing, f.m);
     writer.write(f.timestamp_ns, frame);
-    if (csv) {
+    if (csv_out) {
+      row.clear();
+      auto out = std::back_inserter(row);
       if (n == 0) {
-        csv_out << "timestamp_ns,sid,tid,x,y,z,qx,qy,qz,qw,b1,b2";
-        for (unsigned c = 0; c < f.m.fsr_count; ++c) csv_out << ",f" << c;
-        csv_out << ",x_mm,y_mm,z_mm\n";
+        row += "timestamp_ns,sid,tid,x,y,z,qx,qy,qz,qw,b1,b2";
+        for (unsigned c = 0; c < f.m.fsr_count; ++c) fmt::format_to(out, ",f{}", c);
+        row += ",x_mm,y_mm,z_mm\n";
       }
-      csv_out << f.timestamp_ns << ',' << f.m.sid << ',' << f.m.tid << ',' << f.m.x << ',' << f.m.y << ','
-              << f.m.z << ',' << f.m.qx << ',' << f.m.qy << ',' << f.m.qz << ',' << f.m.qw << ',' << f.m.b1 << ','
-              << f.m.b2;
-      for (unsigned c = 0; c < f.m.fsr_count; ++c) csv_out << ',' << f.m.fsr[c];
-      csv_out << fmt::format(",{},{},{}\n", f.m.x / units_per_mm, f.m.y / units_per_mm, f.m.z / units_per_mm);
+      fmt::format_to(out, "{},{},{},{},{},{},{},{},{},{},{},{}", f.timestamp_ns, f.m.sid, f.m.tid, f.m.x, f.m.y,
+                     f.m.z, f.m.qx, f.m.qy, f.m.qz, f.m.qw, f.m.b1, f.m.b2);
+      for (unsigned c = 0; c < f.m.fsr_count; ++c) fmt::format_to(out, ",{}", f.m.fsr[c]);
+      fmt::format_to(out, ",{},{},{}\n", f.m.x / units_per_mm, f.m.y / units_per_mm, f.m.z / units_per_mm);
+      csv_out->write(row);
     }
     ++n;
   }
-  if (csv) {
-    csv_out.flush();
-    if (!csv_out) throw RuntimeError(fmt::format("{}: write failed", csv->string()));
-    csv_out.close();
-  }
   writer.commit();
-  if (csv_file) csv_file->commit();
+  if (csv_out) csv_out->commit();
   return n;
 }
 

@@ -4,7 +4,7 @@
 
 #include <optional>
 
-#include "atomic_output.h"
+#include "output_file.h"
 #include "error.h"
 #include "json_input.h"
 
@@ -170,7 +170,7 @@ Geometry update_geometry_file(const std::filesystem::path& file, const std::vect
     throw InputError(fmt::format("{}: the updated geometry would not load, file left unchanged: {}", file.string(),
                                  e.what()));
   }
-  write_file_atomically(file, text);
+  write_output_file(file, text, "--update");
   return after;
 }
 

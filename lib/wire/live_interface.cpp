@@ -78,7 +78,7 @@ ReplayResult replay_capture(const ReplayOptions& o) {
 
   PcapReader input(o.input);
   std::optional<PcapWriter> writer;
-  if (!o.output.empty()) writer.emplace(o.output);
+  if (!o.output.empty()) writer.emplace(o.output, "-o");
   Handle send, capture;
   open_live(send, o.send_interface, false);
   if (!o.capture_interface.empty()) open_live(capture, o.capture_interface, true);

@@ -47,11 +47,16 @@ class PcapReader : public FrameSource {
   std::uint64_t file_size_ = 0;
 };
 
-// Writes an Ethernet pcap with nanosecond timestamps to a temporary file; the capture
-// appears at its path only on commit().
+class OutputFile;
+
+// Writes an Ethernet pcap with nanosecond timestamps through an OutputFile: the capture
+// appears at its path only on commit(), and a failed write is an error, not a short file.
+// The format is written here rather than by libpcap's dumper because the dumper's stdio
+// stream hides write errors and cannot write through an OutputFile.
 class PcapWriter {
  public:
-  explicit PcapWriter(const std::filesystem::path& file);
+  explicit PcapWriter(const std::filesystem::path& file, const std::string& option = "");
+  explicit PcapWriter(std::unique_ptr<OutputFile> file);
   ~PcapWriter();
   void write(std::uint64_t timestamp_ns, std::span<const std::uint8_t> frame);
   void commit();

@@ -134,21 +134,31 @@ TEST(FindExecutable, LooksInExtraDirectoriesBeforePath) {
   EXPECT_FALSE(find_executable("plain", {dir.path()}).has_value());
 }
 
-TEST(Endpoint, ParsesHostPortWithDefaults) {
+TEST(Endpoint, ParsesHostPort) {
   EXPECT_EQ(parse_endpoint("10.0.0.2:20207", 20206, "--rte").str(), "10.0.0.2:20207");
-  EXPECT_EQ(parse_endpoint("nic-host", 20206, "--rte").str(), "nic-host:20206");
+  EXPECT_EQ(parse_endpoint("nic-host.lab:20206", 20206, "--rte").str(), "nic-host.lab:20206");
   EXPECT_EQ(parse_endpoint("[::1]:9090", 9090, "--rte").str(), "[::1]:9090");
-  EXPECT_EQ(parse_endpoint("[::1]", 9090, "--rte").port, 9090);
 }
 
 TEST(Endpoint, RejectsMalformedAddressesNamingTheOption) {
-  for (const char* bad : {"", ":20206", "host:", "host:0", "host:70000", "host:2x", "::1:9090", "[::1"}) {
+  for (const char* bad : {"", ":20206", "host:", "host:0", "host:70000", "host:2x", "::1:9090", "[::1", "nic-host",
+                          "[::1]", "-x:1", "host;rm -rf /:1", "a b:1", "-host:1", "host-:1", "a..b:1", "[nothost]:1"}) {
     try {
       parse_endpoint(bad, 20206, "--rte");
       ADD_FAILURE() << bad;
     } catch (const InputError& e) {
       EXPECT_EQ(std::string(e.what()).rfind("--rte = '" + std::string(bad) + "'", 0), 0u) << e.what();
     }
+  }
+}
+
+TEST(Endpoint, MissingPortNamesTheDefault) {
+  try {
+    parse_endpoint("nic-host", 20206, "--rte");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "--rte = 'nic-host': no port (the default is 20206) (expected HOST:PORT, e.g. 127.0.0.1:20206)");
   }
 }
 

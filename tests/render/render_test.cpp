@@ -13,6 +13,7 @@
 #include "bmv2_cli.h"
 #include "rte_config.h"
 #include "sha256.h"
+#include "output_directory.h"
 #include "test_support.h"
 
 namespace edgep4 {
@@ -29,9 +30,12 @@ using edgep4::testing::write_text;
 
 const char* const kTargets[] = {"agilio", "bmv2"};
 
+// The program's files. The output layer's own manifest (.edgep4-output.json) is left out:
+// tests/base/output_file_test.cpp and tests/cli/bad_input_test.cpp hold what it does.
 std::set<std::string> files_in(const fs::path& dir) {
   std::set<std::string> names;
   for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  names.erase(OutputDirectory::kManifest);
   return names;
 }
 
@@ -153,13 +157,19 @@ TEST_P(RenderTarget, ManifestHashesInputsAndOutputs) {
   for (const auto& t : m["templates"]) EXPECT_EQ(t["origin"].get<std::string>().rfind("embedded:", 0), 0u);
 }
 
-TEST_P(RenderTarget, ReplacesAnExistingOutputDirectoryWhole) {
+TEST_P(RenderTarget, ReplacesItsEarlierOutputWholeAndRefusesAnyOtherDirectory) {
   Workspace ws(fixture());
-  fs::create_directories(ws / "out");
-  write_text(ws / "out" / "stale.txt", "from an earlier run");
+  const std::string other = std::string(GetParam()) == "bmv2" ? "agilio" : "bmv2";
+  ASSERT_EQ(ws.render(other, "out").exit_code, 0);
   ASSERT_EQ(ws.render(GetParam(), "out").exit_code, 0);
-  EXPECT_FALSE(fs::exists(ws / "out" / "stale.txt"));
-  EXPECT_TRUE(fs::exists(ws / "out" / "main.p4"));
+  EXPECT_EQ(fs::exists(ws / "out" / "plugin.c"), std::string(GetParam()) == "agilio") << "the other target's files went";
+  fs::create_directories(ws / "mine");
+  write_text(ws / "mine" / "notes.txt", "the user's");
+  const auto r = ws.render(GetParam(), "mine");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("not an earlier EdgeP4 output (it holds notes.txt)"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(ws / "mine" / "notes.txt"), "the user's");
+  EXPECT_FALSE(fs::exists(ws / "mine" / "main.p4"));
 }
 
 INSTANTIATE_TEST_SUITE_P(Targets, RenderTarget, ::testing::ValuesIn(kTargets));
@@ -276,7 +286,11 @@ TEST(RenderTemplates, ExportedTemplatesRenderTheSameProgram) {
       EXPECT_EQ(slurp(ws / "a" / name), slurp(ws / "b" / name)) << name;
     }
   }
-  EXPECT_EQ(ws.edgep4({"render", "--export-templates", "exported"}).exit_code, 2);  // exists already
+  // An earlier export is replaced; a directory the user has added a file to is not.
+  EXPECT_EQ(ws.edgep4({"render", "--export-templates", "exported"}).exit_code, 0);
+  write_text(ws / "exported" / "my-notes.txt", "mine");
+  EXPECT_EQ(ws.edgep4({"render", "--export-templates", "exported"}).exit_code, 2);
+  EXPECT_EQ(slurp(ws / "exported" / "my-notes.txt"), "mine");
 }
 
 // ---------------------------------------------------------------------------
@@ -323,7 +337,7 @@ TEST_P(RenderBadInput, ExitsWithTwoAndWritesNothing) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, RenderBadInput,
     ::testing::Values(
-        BadInput{"unknown_target", nullptr, "tofino", "--target: unknown target 'tofino' (expected agilio or bmv2)"},
+        BadInput{"unknown_target", nullptr, "tofino", "--target: tofino not in {agilio,bmv2}"},
         BadInput{"tid_bound_twice",
                  [](nlohmann::json& t) { t["bindings"][3]["tid"] = 2; },
                  "bmv2", "TID 2 is already bound"},
@@ -367,7 +381,7 @@ TEST(RenderBadInputs, UnwritableOutputDirectory) {
   Workspace ws(fixture());
   write_text(ws / "plain-file", "not a directory");
   const auto r = ws.render("bmv2", "plain-file/out");
-  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.exit_code, 1) << r.err;  // cannot be created: a write failure
   EXPECT_NE(r.err.find("plain-file/out"), std::string::npos) << r.err;
   const auto r2 = ws.render("bmv2", "plain-file");
   EXPECT_EQ(r2.exit_code, 2) << r2.err;

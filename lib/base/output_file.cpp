@@ -1,0 +1,132 @@
+#include "output_file.h"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include "error.h"
+
+namespace edgep4 {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr std::size_t kBufferBytes = 1 << 16;
+
+fs::path parent_of(const fs::path& p) {
+  fs::path dir = p.parent_path();
+  return dir.empty() ? fs::path(".") : dir;
+}
+}  // namespace
+
+fs::path staging_name(const fs::path& final_path) {
+  static std::atomic<unsigned> counter{0};
+  return parent_of(final_path) /
+         fmt::format(".{}.edgep4-tmp-{}-{}", final_path.filename().string(), ::getpid(), counter++);
+}
+
+void sync_directory(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) throw RuntimeError(fmt::format("{}: cannot open directory to sync: {}", dir.string(), std::strerror(errno)));
+  const int rc = ::fsync(fd);
+  const int error = errno;
+  ::close(fd);
+  if (rc != 0 && error != EINVAL && error != EROFS)
+    throw RuntimeError(fmt::format("{}: cannot sync directory: {}", dir.string(), std::strerror(error)));
+}
+
+OutputFile::OutputFile(const fs::path& path, std::string option)
+    : target_(resolve_output_target(path, option)), option_(std::move(option)) {
+  switch (target_.mode) {
+    case OutputMode::standard_output:
+      fd_ = STDOUT_FILENO;
+      break;
+    case OutputMode::write_through:
+      // No O_CREAT and no O_TRUNC: a FIFO or device is written to, never made or emptied.
+      fd_ = ::open(target_.resolved.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
+      if (fd_ < 0) fail("cannot open", errno);
+      break;
+    case OutputMode::replace_file: {
+      staged_ = staging_name(target_.resolved);
+      cleanup_.emplace(staged_, InterruptCleanup::Kind::file);
+      const mode_t permissions = target_.keep_permissions ? *target_.keep_permissions : 0666;  // umask applies
+      fd_ = ::open(staged_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, permissions);
+      if (fd_ < 0) fail(fmt::format("cannot create a file in {}", parent_of(target_.resolved).string()), errno);
+      // open() applied the umask; an existing file keeps exactly the permissions it had.
+      if (target_.keep_permissions) ::fchmod(fd_, *target_.keep_permissions);
+      break;
+    }
+  }
+  buffer_.reserve(kBufferBytes);
+}
+
+OutputFile::~OutputFile() {
+  if (fd_ >= 0 && fd_ != STDOUT_FILENO) ::close(fd_);
+  if (!committed_ && !staged_.empty()) ::unlink(staged_.c_str());
+}
+
+void OutputFile::fail(const std::string& what, int error) const {
+  throw RuntimeError(fmt::format("{}{}: {}", output_origin(target_.requested, option_), what, std::strerror(error)));
+}
+
+void OutputFile::write(std::string_view bytes) {
+  if (committed_) throw std::logic_error("OutputFile::write after commit");
+  if (buffer_.size() + bytes.size() > kBufferBytes) flush();
+  if (bytes.size() >= kBufferBytes) {
+    buffer_.assign(bytes);
+    flush();
+    return;
+  }
+  buffer_.append(bytes);
+}
+
+void OutputFile::flush() {
+  std::size_t done = 0;
+  while (done < buffer_.size()) {
+    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("write failed", errno);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  written_ += buffer_.size();
+  buffer_.clear();
+}
+
+void OutputFile::commit() {
+  if (committed_) return;
+  flush();
+  if (target_.mode == OutputMode::standard_output) {
+    committed_ = true;
+    return;
+  }
+  // Devices and pipes cannot be synced (EINVAL); a regular file that cannot is an error,
+  // because rename-before-data-on-disk is how a power cut leaves an empty file.
+  if (::fsync(fd_) != 0 && !(target_.mode == OutputMode::write_through && (errno == EINVAL || errno == EROFS)))
+    fail("cannot sync to disk", errno);
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) fail("close failed", errno);
+  if (target_.mode == OutputMode::replace_file) {
+    if (::rename(staged_.c_str(), target_.resolved.c_str()) != 0) fail("cannot move the output into place", errno);
+    committed_ = true;
+    cleanup_.reset();
+    sync_directory(parent_of(target_.resolved));
+    return;
+  }
+  committed_ = true;
+}
+
+void write_output_file(const fs::path& path, std::string_view content, const std::string& option) {
+  OutputFile file(path, option);
+  file.write(content);
+  file.commit();
+}
+
+}  // namespace edgep4

@@ -1,0 +1,62 @@
+#pragma once
+// The one way EdgeP4 writes a file. The path is classified first (output_target.h); bytes
+// are buffered and every write, the fsync and the close are checked, so a full disk or a
+// vanished device is an error (exit 1), never a short file reported as written. A replaced
+// file is staged under a hidden sibling name, fsynced, renamed over the target and its
+// directory fsynced: after commit() it is whole and durable; before, the target is
+// untouched, and the staged file is removed on an exception or an interrupt.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "interrupt_cleanup.h"
+#include "output_target.h"
+
+namespace edgep4 {
+
+class OutputFile {
+ public:
+  // `option` names the flag in messages ("-o", "--csv"); empty for files the tool names.
+  explicit OutputFile(const std::filesystem::path& path, std::string option = "");
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+  ~OutputFile();  // without commit(): the staged file is removed, the target untouched
+
+  void write(std::string_view bytes);
+  void write(std::span<const std::uint8_t> bytes) {
+    write(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  }
+  void commit();
+
+  const std::filesystem::path& path() const { return target_.requested; }
+  std::uint64_t bytes_written() const { return written_; }
+
+ private:
+  void flush();
+  [[noreturn]] void fail(const std::string& what, int error) const;
+
+  OutputTarget target_;
+  std::string option_;
+  std::filesystem::path staged_;
+  std::optional<InterruptCleanup> cleanup_;
+  int fd_ = -1;
+  std::string buffer_;
+  std::uint64_t written_ = 0;
+  bool committed_ = false;
+};
+
+// The whole of `content` to `path` ("-" is standard output).
+void write_output_file(const std::filesystem::path& path, std::string_view content, const std::string& option = "");
+
+// fsync of a directory, so a rename in it survives a power cut. Filesystems that cannot
+// sync directories (EINVAL) are accepted.
+void sync_directory(const std::filesystem::path& dir);
+
+// A hidden sibling name for staging `final_path`, unique in this process.
+std::filesystem::path staging_name(const std::filesystem::path& final_path);
+
+}  // namespace edgep4

@@ -1,0 +1,147 @@
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "error.h"
+#include "output_directory.h"
+#include "output_file.h"
+#include "path_roles.h"
+#include "test_support.h"
+
+namespace edgep4 {
+namespace {
+namespace fs = std::filesystem;
+using testing::ScratchDir;
+using testing::slurp;
+using testing::write_text;
+
+std::size_t entries(const fs::path& dir) {
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
+  return n;
+}
+
+TEST(OutputFile, AppearsOnlyOnCommit) {
+  ScratchDir dir;
+  {
+    OutputFile f(dir / "out.txt", "-o");
+    f.write("hello");
+    EXPECT_FALSE(fs::exists(dir / "out.txt"));
+    EXPECT_EQ(entries(dir.path()), 1u) << "one staged file";
+    f.commit();
+  }
+  EXPECT_EQ(slurp(dir / "out.txt"), "hello");
+  EXPECT_EQ(entries(dir.path()), 1u);
+}
+
+TEST(OutputFile, DroppedWithoutCommitLeavesTheOldFile) {
+  ScratchDir dir;
+  write_text(dir / "out.txt", "old");
+  {
+    OutputFile f(dir / "out.txt");
+    f.write(std::string(200000, 'x'));  // past the buffer: bytes reached the staged file
+  }
+  EXPECT_EQ(slurp(dir / "out.txt"), "old");
+  EXPECT_EQ(entries(dir.path()), 1u);
+}
+
+TEST(OutputFile, WritesThroughASymlinkToItsTarget) {
+  ScratchDir dir;
+  write_text(dir / "real.txt", "old");
+  fs::create_symlink("real.txt", dir / "link.txt");
+  write_output_file(dir / "link.txt", "new");
+  EXPECT_TRUE(fs::is_symlink(dir / "link.txt"));
+  EXPECT_EQ(slurp(dir / "real.txt"), "new");
+}
+
+TEST(OutputFile, FullDeviceIsAWriteError) {
+  try {
+    write_output_file("/dev/full", "x", "--json");
+    FAIL() << "no error";
+  } catch (const RuntimeError& e) {
+    EXPECT_EQ(std::string(e.what()), "option --json = /dev/full: write failed: No space left on device");
+  }
+}
+
+TEST(OutputFile, FifoIsWrittenNotReplaced) {
+  ScratchDir dir;
+  ASSERT_EQ(::mkfifo((dir / "p").c_str(), 0600), 0);
+  std::string got;
+  std::thread reader([&] { got = slurp(dir / "p"); });
+  write_output_file(dir / "p", "through");
+  reader.join();
+  EXPECT_EQ(got, "through");
+  EXPECT_TRUE(fs::is_fifo(dir / "p"));
+}
+
+TEST(OutputFile, RefusesDirectoriesAndDanglingLinks) {
+  ScratchDir dir;
+  fs::create_directory(dir / "d");
+  EXPECT_THROW(OutputFile(dir / "d", "-o"), InputError);
+  fs::create_symlink("nowhere/x", dir / "dangling");
+  EXPECT_THROW(OutputFile(dir / "dangling", "-o"), InputError);
+  EXPECT_THROW(OutputFile(dir / "no-such-dir" / "x", "-o"), RuntimeError);
+}
+
+TEST(OutputDirectory, ManifestListsTheFilesAndTheCommand) {
+  ScratchDir dir;
+  OutputDirectory out(dir / "o", "render", "--out");
+  out.write_file("b.txt", "b");
+  out.write_file("a.txt", "a");
+  out.commit();
+  EXPECT_EQ(slurp(dir / "o" / OutputDirectory::kManifest),
+            "{\n  \"schema\": \"edgep4.output/1\",\n  \"command\": \"render\",\n  \"files\": [\n    \"a.txt\",\n"
+            "    \"b.txt\"\n  ]\n}\n");
+}
+
+TEST(OutputDirectory, ReplacesOnlyItsOwnEarlierOutput) {
+  ScratchDir dir;
+  {
+    OutputDirectory out(dir / "o", "render", "--out");
+    out.write_file("old.txt", "1");
+    out.commit();
+  }
+  {
+    OutputDirectory out(dir / "o", "render", "--out");
+    out.write_file("new.txt", "2");
+    out.commit();
+  }
+  EXPECT_FALSE(fs::exists(dir / "o" / "old.txt"));
+  EXPECT_EQ(slurp(dir / "o" / "new.txt"), "2");
+  EXPECT_EQ(entries(dir.path()), 1u) << "no staged or retired directory left";
+
+  write_text(dir / "o" / "mine.txt", "user");
+  EXPECT_THROW(OutputDirectory(dir / "o", "render", "--out"), InputError);
+  EXPECT_THROW(OutputDirectory(dir / "o", "simulate", "--out"), InputError);
+  EXPECT_EQ(slurp(dir / "o" / "mine.txt"), "user");
+}
+
+TEST(OutputDirectory, UncommittedLeavesTheOldDirectory) {
+  ScratchDir dir;
+  fs::create_directory(dir / "o");
+  {
+    OutputDirectory out(dir / "o", "render", "--out");
+    out.write_file("x.txt", "x");
+  }
+  EXPECT_TRUE(fs::is_empty(dir / "o"));
+  EXPECT_EQ(entries(dir.path()), 1u);
+}
+
+TEST(PathRoles, SameFileByInodeAndInputsInsideOutputDirectories) {
+  ScratchDir dir;
+  write_text(dir / "in.json", "{}");
+  fs::create_hard_link(dir / "in.json", dir / "alias.json");
+  EXPECT_THROW(PathRoles().input(dir / "in.json", "--geometry").output_file(dir / "alias.json", "-o").check(),
+               InputError);
+  EXPECT_THROW(PathRoles().output_file(dir / "a", "-o").output_file(dir / "." / "a", "--csv").check(), InputError);
+  EXPECT_THROW(PathRoles().input(dir / "s" / "x.pcap", "--in").output_directory(dir / "s", "--out").check(),
+               InputError);
+  EXPECT_NO_THROW(PathRoles().input(dir / "s2" / "x.pcap", "--in").output_directory(dir / "s", "--out").check());
+  EXPECT_NO_THROW(PathRoles().input("-", "--in").output_file("-", "-o").check());
+}
+
+}  // namespace
+}  // namespace edgep4
