@@ -7,6 +7,7 @@
 #include <bitset>
 #include <cmath>
 
+#include "decimated_path.h"
 #include "sequence_tracker.h"
 #include "trajectory.h"
 
@@ -30,34 +31,6 @@ struct Stream {
   StreamKey key;
   SequenceTracker sequence;
   Stream(StreamKey k, std::uint64_t period) : key(k), sequence(period) {}
-};
-
-// Keeps every stride-th point and doubles the stride when full, so any length fits.
-class DecimatedPath {
- public:
-  DecimatedPath() { points_.reserve(kTrajectoryPoints); }
-  void add(TrajectoryPoint p) {
-    last_ = p;
-    const std::uint64_t i = n_++;
-    if (i % stride_ != 0) return;
-    if (points_.size() == kTrajectoryPoints) {
-      for (std::size_t k = 0; k < points_.size() / 2; ++k) points_[k] = points_[2 * k];
-      points_.resize(points_.size() / 2);
-      stride_ *= 2;
-      if (i % stride_ != 0) return;
-    }
-    points_.push_back(p);
-  }
-  std::vector<TrajectoryPoint> points() const {
-    std::vector<TrajectoryPoint> out = points_;
-    if (n_ > 0 && (n_ - 1) % stride_ != 0) out.push_back(last_);  // always end where the path ends
-    return out;
-  }
-
- private:
-  std::vector<TrajectoryPoint> points_;
-  TrajectoryPoint last_;
-  std::uint64_t n_ = 0, stride_ = 1;
 };
 
 }  // namespace
