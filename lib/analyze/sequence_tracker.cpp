@@ -46,18 +46,22 @@ void SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns) {
     }
   }
   ++frames_;
-  if (have_previous_) {
-    const std::uint64_t delta_r = capture_ns >= previous_ns_ ? capture_ns - previous_ns_ : 0;
-    interarrival_.record(delta_r);
-    const double delta_s = (static_cast<double>(extended) - static_cast<double>(previous_extended_)) *
-                           static_cast<double>(period_ns_);
-    const double d = static_cast<double>(capture_ns) - static_cast<double>(previous_ns_) - delta_s;
-    jitter_ns_ += (std::fabs(d) - jitter_ns_) / 16.0;
-  }
+  if (have_previous_) record_timing(extended, capture_ns);
   have_previous_ = true;
   previous_extended_ = extended;
   previous_ns_ = capture_ns;
   if (capture_ns > last_ns_) last_ns_ = capture_ns;
+}
+
+void SequenceTracker::record_timing(std::uint64_t extended, std::uint64_t capture_ns) {
+  // Capture times are epoch nanoseconds (61 bits), finer than a double resolves there (256 ns):
+  // the differences are taken in integers, and only the change in transit delay, a small
+  // number, becomes a double.
+  const auto delta_r = static_cast<std::int64_t>(capture_ns - previous_ns_);
+  const auto delta_s = static_cast<std::int64_t>(extended - previous_extended_) * static_cast<std::int64_t>(period_ns_);
+  interarrival_.record(delta_r > 0 ? static_cast<std::uint64_t>(delta_r) : 0);
+  const std::int64_t transit_change = delta_r - delta_s;
+  jitter_ns_ += (std::fabs(static_cast<double>(transit_change)) - jitter_ns_) / 16.0;
 }
 
 }  // namespace edgep4

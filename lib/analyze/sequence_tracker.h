@@ -10,6 +10,7 @@
 // Jitter: RFC 3550 section 6.4.1 interarrival jitter, J += (|D| - J) / 16, with
 // D = (R_j - R_i) - (S_j - S_i); the sender clock S is SID x the nominal send period
 // (the sender keeps a fixed rate, 1 kHz in the paper), so D is the change in transit delay.
+// D is computed exactly in integer nanoseconds; only J is a double.
 // Also reported: the plain inter-packet delta (R_j - R_i) distribution.
 #include <bitset>
 #include <cstdint>
@@ -40,6 +41,8 @@ class SequenceTracker {
   const LogLinearHistogram& interarrival_ns() const { return interarrival_; }
 
  private:
+  void record_timing(std::uint64_t extended, std::uint64_t capture_ns);
+
   std::uint64_t period_ns_;
   std::unique_ptr<std::bitset<65536>> seen_;
   std::uint64_t frames_ = 0, missing_ = 0, duplicates_ = 0, reordered_ = 0;

@@ -193,3 +193,18 @@ TEST(SequenceTracker, Rfc3550JitterIsZeroForAPerfectScheduleAndSeesDelayChanges)
   one.observe(1, 1000000 + 16000);  // transit grew by 16 us: J = 16000 / 16
   EXPECT_DOUBLE_EQ(one.jitter_ns(), 1000.0);
 }
+
+// Capture times are epoch nanoseconds (about 2^60.6), where a double resolves only 256 ns.
+TEST(SequenceTracker, Rfc3550JitterIsExactAtEpochTimestamps) {
+  constexpr std::uint64_t kEpochNs = 1712345678901234567ull;  // 2024-04-05, not a multiple of 256
+  SequenceTracker periodic;
+  for (std::uint64_t i = 0; i < 1000; ++i) periodic.observe(static_cast<std::uint16_t>(i), kEpochNs + i * 1000000);
+  EXPECT_EQ(periodic.jitter_ns(), 0.0);  // every D = 1 ms - 1 ms = 0
+
+  SequenceTracker one_step;
+  one_step.observe(0, kEpochNs);
+  one_step.observe(1, kEpochNs + 1000000 + 16000);  // transit grew by 16 us: J = 16000 / 16
+  EXPECT_EQ(one_step.jitter_ns(), 1000.0);
+  one_step.observe(2, kEpochNs + 2000000 + 16000);  // D = 0: J = 1000 - 1000 / 16
+  EXPECT_EQ(one_step.jitter_ns(), 937.5);
+}
