@@ -54,12 +54,18 @@ std::uint64_t LogLinearHistogram::bucket_upper(std::size_t b) {
   return bucket_lower(b + 1);
 }
 
-std::uint64_t LogLinearHistogram::percentile(double p) const {
+std::uint64_t nearest_rank(Quantile q, std::uint64_t n) {
+  if (q.numerator >= q.denominator) return n;
+  // n * numerator could overflow; split n into whole denominators and a remainder, whose
+  // product with the numerator stays below denominator^2 (denominators are small).
+  const std::uint64_t whole = n / q.denominator, remainder = n % q.denominator;
+  const std::uint64_t rank = whole * q.numerator + (remainder * q.numerator + q.denominator - 1) / q.denominator;
+  return rank < 1 ? 1 : rank;
+}
+
+std::uint64_t LogLinearHistogram::quantile(Quantile q) const {
   if (count_ == 0) return 0;
-  if (p <= 0) return min_;
-  if (p >= 100) return max_;
-  auto rank = static_cast<std::uint64_t>(std::ceil(p / 100.0 * static_cast<double>(count_)));
-  if (rank < 1) rank = 1;
+  const std::uint64_t rank = nearest_rank(q, count_);
   std::uint64_t seen = 0;
   for (std::size_t b = 0; b < kBuckets; ++b) {
     seen += (*counts_)[b];
@@ -85,10 +91,10 @@ DistributionSummary summarize(const LogLinearHistogram& h) {
   if (s.count == 0) return s;
   s.min = h.min();
   s.max = h.max();
-  s.p50 = h.percentile(50);
-  s.p90 = h.percentile(90);
-  s.p99 = h.percentile(99);
-  s.p99_9 = h.percentile(99.9);
+  s.p50 = h.quantile(kP50);
+  s.p90 = h.quantile(kP90);
+  s.p99 = h.quantile(kP99);
+  s.p99_9 = h.quantile(kP99_9);
   s.mean = h.mean();
   s.stddev = h.stddev();
   s.bins = h.nonempty_bins();

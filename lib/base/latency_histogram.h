@@ -2,12 +2,16 @@
 // Bounded-memory distribution of non-negative integer samples (nanoseconds in practice):
 // a log-linear histogram for percentiles plus exact running moments.
 //
+// Quantiles are nearest rank: the q-quantile of n samples is the rank-th smallest, with
+// rank = ceil(q * n) (at least 1), computed exactly in integers from q as a fraction
+// (99.9 % is 999/1000; in floating point 0.999 * 1000 is 999.0000000000001, one rank too high).
+//
 // Error bound: values below 256 have a bucket each (exact). Above, every power of two is
-// split into 128 equal buckets, so a bucket [L, L + w) has w <= L / 128. Percentiles are
-// nearest-rank and report the lower bound L of the bucket holding that rank, clamped to the
-// exact min/max: the true percentile q satisfies L <= q < L * (1 + 1/128), a relative error
-// below 0.79 %. count, min, max, mean and stddev are exact. Memory: 7 424 counters (58 KiB)
-// per histogram, whatever the number of samples.
+// split into 128 equal buckets, so a bucket [L, L + w) has w <= L / 128. A quantile reports
+// the lower bound L of the bucket holding its rank, clamped to the exact min/max: the true
+// quantile q satisfies L <= q < L * (1 + 1/128), a relative error below 0.79 %. count, min,
+// max, mean and stddev are exact. Memory: 7 424 counters (58 KiB) per histogram, whatever
+// the number of samples.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -15,6 +19,15 @@
 #include <vector>
 
 namespace edgep4 {
+
+// A quantile as an exact fraction of the samples (denominator at most 2^32).
+struct Quantile {
+  std::uint64_t numerator = 1, denominator = 2;
+};
+inline constexpr Quantile kP50{1, 2}, kP90{9, 10}, kP99{99, 100}, kP99_9{999, 1000};
+
+// ceil(q * n), at least 1 and at most n (n > 0).
+std::uint64_t nearest_rank(Quantile q, std::uint64_t n);
 
 class LogLinearHistogram {
  public:
@@ -47,8 +60,8 @@ class LogLinearHistogram {
   std::uint64_t max() const { return max_; }
   double mean() const { return mean_; }
   double stddev() const;  // population standard deviation
-  // Nearest rank: the smallest recorded value v with at least p % of samples <= v (see bound above).
-  std::uint64_t percentile(double p) const;
+  // Nearest rank (see the bound above); 0 when empty.
+  std::uint64_t quantile(Quantile q) const;
   // True when every sample is below kExactBelow, so percentiles carry no error at all.
   bool exact() const { return count_ == 0 || max_ < kExactBelow; }
 

@@ -20,10 +20,10 @@ TEST(LatencyHistogram, ValuesBelow256AreExactAndPercentilesAreNearestRank) {
   EXPECT_EQ(h.count(), 200u);
   EXPECT_EQ(h.min(), 1u);
   EXPECT_EQ(h.max(), 200u);
-  EXPECT_EQ(h.percentile(50), 100u);   // rank 100 of 200
-  EXPECT_EQ(h.percentile(90), 180u);
-  EXPECT_EQ(h.percentile(99), 198u);
-  EXPECT_EQ(h.percentile(99.9), 200u);  // rank ceil(199.8) = 200
+  EXPECT_EQ(h.quantile(kP50), 100u);   // rank 100 of 200
+  EXPECT_EQ(h.quantile(kP90), 180u);
+  EXPECT_EQ(h.quantile(kP99), 198u);
+  EXPECT_EQ(h.quantile(kP99_9), 200u);  // rank ceil(199.8) = 200
   EXPECT_DOUBLE_EQ(h.mean(), 100.5);
   EXPECT_NEAR(h.stddev(), std::sqrt((200.0 * 200.0 - 1) / 12.0), 1e-9);
 }
@@ -53,12 +53,12 @@ TEST(LatencyHistogram, PercentilesStayWithinTheStatedBoundOfTheExactOnes) {
     h.record(v);
   }
   std::sort(all.begin(), all.end());
-  for (double p : {1.0, 50.0, 90.0, 99.0, 99.9}) {
-    const auto rank = static_cast<std::size_t>(std::ceil(p / 100 * all.size()));
+  for (Quantile q : {Quantile{1, 100}, kP50, kP90, kP99, kP99_9}) {
+    const std::size_t rank = (all.size() * q.numerator + q.denominator - 1) / q.denominator;  // ceil(q n)
     const double exact = static_cast<double>(all[rank - 1]);
-    const double got = static_cast<double>(h.percentile(p));
-    EXPECT_LE(got, exact) << p;
-    EXPECT_LT((exact - got) / exact, LogLinearHistogram::kRelativeErrorBound) << p;
+    const double got = static_cast<double>(h.quantile(q));
+    EXPECT_LE(got, exact) << q.numerator << "/" << q.denominator;
+    EXPECT_LT((exact - got) / exact, LogLinearHistogram::kRelativeErrorBound) << q.numerator << "/" << q.denominator;
   }
   EXPECT_FALSE(h.exact());
   EXPECT_EQ(h.max(), all.back());
@@ -73,7 +73,7 @@ TEST(LatencyHistogram, MergeEqualsRecordingEverythingInOne) {
   EXPECT_EQ(a.max(), all.max());
   EXPECT_NEAR(a.mean(), all.mean(), 1e-9);
   EXPECT_NEAR(a.stddev(), all.stddev(), 1e-6);
-  EXPECT_EQ(a.percentile(90), all.percentile(90));
+  EXPECT_EQ(a.quantile(kP90), all.quantile(kP90));
 }
 
 TEST(TelemetryClock, PlainNanosecondsWithAndWithoutWrap) {
@@ -186,7 +186,7 @@ TEST(SequenceTracker, Rfc3550JitterIsZeroForAPerfectScheduleAndSeesDelayChanges)
   SequenceTracker steady;
   for (int i = 0; i < 100; ++i) steady.observe(static_cast<std::uint16_t>(i * 3), 5000 + std::uint64_t(i) * 3000000);
   EXPECT_DOUBLE_EQ(steady.jitter_ns(), 0.0);  // gaps of 3 SIDs arrive 3 periods apart: no transit change
-  EXPECT_EQ(steady.interarrival_ns().percentile(50), 3000000u);
+  EXPECT_EQ(steady.interarrival_ns().quantile(kP50), 3000000u);
 
   SequenceTracker one;
   one.observe(0, 0);
