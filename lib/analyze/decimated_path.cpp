@@ -19,7 +19,12 @@ void DecimatedPath::add(TrajectoryPoint p) {
 
 std::vector<TrajectoryPoint> DecimatedPath::points() const {
   std::vector<TrajectoryPoint> out = points_;
-  if (n_ > 0 && (n_ - 1) % stride_ != 0) out.push_back(last_);  // always end where the path ends
+  const bool last_on_grid = n_ == 0 || (n_ - 1) % stride_ == 0;
+  if (last_on_grid) return out;
+  // The path must end where it ends; when the grid already fills the bound, the last point
+  // takes the place of the grid's last instead of exceeding it.
+  if (out.size() == kTrajectoryPoints) out.back() = last_;
+  else out.push_back(last_);
   return out;
 }
 

@@ -13,7 +13,7 @@ class DecimatedPath {
  public:
   DecimatedPath();
   void add(TrajectoryPoint p);
-  // The kept points, ending with the last point added.
+  // At most kTrajectoryPoints: the first point, every stride-th, and the last point added.
   std::vector<TrajectoryPoint> points() const;
 
  private:
