@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <pcap/pcap.h>
 
+#include <array>
+#include <fstream>
 #include <optional>
 
 #include "atomic_output.h"
@@ -10,6 +12,46 @@
 
 namespace edgep4 {
 namespace fs = std::filesystem;
+
+namespace {
+
+std::uint32_t load_ordered(const std::uint8_t* p, int bytes, bool big_endian) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < bytes; ++i) v |= std::uint32_t{p[big_endian ? bytes - 1 - i : i]} << (8 * i);
+  return v;
+}
+
+// The link type as the file states it (a LINKTYPE_* number). libpcap hands out the
+// platform's DLT_* value instead, which differs for a few types: LINKTYPE_RAW (101) becomes
+// DLT_RAW, 12 on Linux and 14 on OpenBSD. A report names the number that is in the file.
+std::optional<std::uint32_t> stated_link_type(const fs::path& file) {
+  std::array<std::uint8_t, 4096> head{};
+  std::ifstream in(file, std::ios::binary);
+  in.read(reinterpret_cast<char*>(head.data()), head.size());
+  const auto size = static_cast<std::size_t>(in.gcount());
+  auto u32 = [&](std::size_t at, bool big) { return load_ordered(head.data() + at, 4, big); };
+  if (size < 24) return std::nullopt;
+  // Classic pcap: magic A1B2C3D4 (us) or A1B23C4D (ns) in the writer's byte order; the
+  // link type in the low 16 bits of the header's last field (the bits above are FCS flags).
+  for (bool big : {false, true}) {
+    const std::uint32_t magic = u32(0, big);
+    if (magic == 0xA1B2C3D4u || magic == 0xA1B23C4Du) return u32(20, big) & 0xFFFFu;
+  }
+  // pcapng: a section header block (0A0D0D0A, byte-order magic 1A2B3C4D at offset 8), then
+  // blocks of type and total length; the first interface description block (type 1) holds
+  // the link type at offset 8.
+  if (u32(0, false) != 0x0A0D0D0Au) return std::nullopt;
+  const bool big = u32(8, false) != 0x1A2B3C4Du;
+  for (std::size_t at = 0; at + 12 <= size;) {
+    const std::uint32_t type = u32(at, big), length = u32(at + 4, big);
+    if (type == 1) return load_ordered(head.data() + at + 8, 2, big);
+    if (length < 12 || length % 4 != 0) return std::nullopt;
+    at += length;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
 
 struct PcapReader::Impl {
   pcap_t* handle = nullptr;
@@ -27,11 +69,12 @@ PcapReader::PcapReader(const fs::path& file) : impl_(std::make_unique<Impl>()), 
   char err[PCAP_ERRBUF_SIZE] = {0};
   impl_->handle = pcap_open_offline_with_tstamp_precision(name_.c_str(), PCAP_TSTAMP_PRECISION_NANO, err);
   if (!impl_->handle) throw InputError(fmt::format("{}: not a readable pcap/pcapng capture ({})", name_, err));
-  int link = pcap_datalink(impl_->handle);
-  if (link != kLinkTypeEthernet) {
-    const char* lname = pcap_datalink_val_to_name(link);
+  const int dlt = pcap_datalink(impl_->handle);
+  if (dlt != kLinkTypeEthernet) {
+    const char* lname = pcap_datalink_val_to_name(dlt);
+    const std::uint32_t stated = stated_link_type(file).value_or(static_cast<std::uint32_t>(dlt));
     throw InputError(fmt::format("{}: unsupported link type {} ({}); only Ethernet captures are supported", name_,
-                                 link, lname ? lname : "unknown"));
+                                 stated, lname ? lname : "unknown"));
   }
 }
 

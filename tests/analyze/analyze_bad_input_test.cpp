@@ -125,3 +125,23 @@ TEST(AnalyzeBadInput, BadConfigAndOptionCombinations) {
   auto none = run_edgep4({"analyze"});
   EXPECT_EQ(none.exit_code, 2);
 }
+
+// libpcap turns LINKTYPE_RAW (101 in the file) into DLT_RAW, which is 12 on Linux and 14 on
+// OpenBSD; the message names the number the file holds.
+TEST(AnalyzeBadInput, NonEthernetLinkTypeIsReportedAsTheFileStatesIt) {
+  ScratchDir dir;
+  std::string classic;
+  put32(classic, 0xA1B23C4D), put16(classic, 2), put16(classic, 4), put32(classic, 0), put32(classic, 0);
+  put32(classic, 65535), put32(classic, 101);
+  {
+    std::ofstream out(dir / "raw.pcap", std::ios::binary);
+    out << classic;
+    std::ofstream ng(dir / "raw.pcapng", std::ios::binary);
+    ng << pcapng_with_interfaces({101}, test_frame_bytes(TestFrame{}));
+  }
+  for (const char* file : {"raw.pcap", "raw.pcapng"}) {
+    auto r = run_edgep4({"analyze", (dir / file).string()});
+    EXPECT_EQ(r.exit_code, 2) << file;
+    EXPECT_NE(r.err.find(std::string(file) + ": unsupported link type 101 (RAW)"), std::string::npos) << r.err;
+  }
+}
