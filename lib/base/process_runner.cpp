@@ -93,20 +93,31 @@ void set_child_signals(posix_spawnattr_t& attr, short flags) {
   posix_spawnattr_setflags(&attr, static_cast<short>(flags | POSIX_SPAWN_SETSIGDEF));
 }
 
-int decode_status(int status) {
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
-  return 255;
+void record_end(int status, ProcessResult& result) {
+  result.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+  if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
+  else if (WIFSIGNALED(status)) result.exit_code = 128 + WTERMSIG(status);
+  else result.exit_code = 255;
 }
 
-void terminate_group(pid_t pid) {
+int wait_for(pid_t pid) {
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return status;
+}
+
+// SIGTERM to the group, SIGKILL after 2 s; returns the child's wait status. The child is
+// reaped here and only here: a second waitpid would fail and leave the status at 0.
+int stop_group(pid_t pid) {
   ::kill(-pid, SIGTERM);
-  for (int i = 0; i < 40; ++i) {  // up to 2 s for a clean exit
+  for (int i = 0; i < 40; ++i) {
     int status = 0;
-    if (::waitpid(pid, &status, WNOHANG) == pid) return;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return status;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   ::kill(-pid, SIGKILL);
+  return wait_for(pid);
 }
 
 }  // namespace
@@ -198,11 +209,12 @@ ProcessResult SystemProcessRunner::run(const ProcessRequest& request) {
 
   const auto deadline = Clock::now() + request.timeout;
   char buffer[65536];
+  std::optional<int> status;  // set when the child has been reaped
   while (out.fd[0] >= 0 || err.fd[0] >= 0) {
     const auto now = Clock::now();
     if (now >= deadline) {
       result.timed_out = true;
-      terminate_group(pid);
+      status = stop_group(pid);
       break;
     }
     pollfd fds[3];
@@ -215,7 +227,7 @@ ProcessResult SystemProcessRunner::run(const ProcessRequest& request) {
     const int ready = ::poll(fds, static_cast<nfds_t>(n), static_cast<int>(std::min<long long>(left, 1000)) + 1);
     if (ready < 0) {
       if (errno == EINTR) continue;
-      terminate_group(pid);
+      stop_group(pid);
       throw RuntimeError(fmt::format("poll: {}", std::strerror(errno)));
     }
     auto drain = [&](int idx, Pipe& p, std::string& sink) {
@@ -235,15 +247,7 @@ ProcessResult SystemProcessRunner::run(const ProcessRequest& request) {
     }
   }
   in.close_end(1);
-  int status = 0;
-  if (!result.timed_out) {
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
-    result.exit_code = decode_status(status);
-  } else {
-    ::waitpid(pid, &status, 0);
-    result.exit_code = decode_status(status);
-  }
+  record_end(status ? *status : wait_for(pid), result);
   return result;
 }
 
@@ -289,6 +293,13 @@ void SystemProcessRunner::stop_background(const BackgroundProcess& process) {
   }
   ::kill(process.pid, SIGKILL);
   has_exited(process);
+}
+
+std::string describe_end(const ProcessResult& result) {
+  if (result.signal == 0) return fmt::format("exited with code {}", result.exit_code);
+  const char* abbreviation = ::sigabbrev_np(result.signal);
+  return abbreviation ? fmt::format("killed by signal {} (SIG{})", result.signal, abbreviation)
+                      : fmt::format("killed by signal {}", result.signal);
 }
 
 ProcessResult DryRunProcessRunner::run(const ProcessRequest& request) {

@@ -24,11 +24,15 @@ struct ProcessRequest {
 
 struct ProcessResult {
   int exit_code = 0;      // 128+N when killed by signal N; 127 when it could not start
+  int signal = 0;         // the signal that killed it, 0 when it exited
   std::string out;        // captured stdout
   std::string err;        // captured stderr
-  bool timed_out = false;
+  bool timed_out = false;  // it was still running at the timeout and was stopped
   bool ok() const { return exit_code == 0 && !timed_out; }
 };
+
+// "exited with code 3", "killed by signal 15 (SIGTERM)".
+std::string describe_end(const ProcessResult& result);
 
 // A process left running after edgep4 exits (simple_switch). pid 0 in a dry run.
 struct BackgroundProcess {
@@ -52,7 +56,7 @@ class ProcessRunner {
 };
 
 // Runs commands for real: posix_spawn, stdout/stderr captured through pipes, a timeout
-// after which the whole process group is terminated.
+// after which the whole process group is sent SIGTERM, and SIGKILL 2 s later.
 class SystemProcessRunner : public ProcessRunner {
  public:
   ProcessResult run(const ProcessRequest& request) override;

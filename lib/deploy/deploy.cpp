@@ -28,30 +28,40 @@ std::string last_lines(const std::string& text, std::size_t max_lines) {
   return out;
 }
 
-std::string failure_text(const std::string& step, const std::vector<std::string>& argv, int exit_code, bool timed_out,
-                         const std::string& err, const std::string& out) {
+// "30 min", "15 s", "200 ms": as the timeout was most likely written.
+std::string format_timeout(std::chrono::milliseconds timeout) {
+  const auto ms = timeout.count();
+  if (ms % 60000 == 0) return fmt::format("{} min", ms / 60000);
+  if (ms % 1000 == 0) return fmt::format("{} s", ms / 1000);
+  return fmt::format("{} ms", ms);
+}
+
+std::string failure_text(const std::string& step, const std::vector<std::string>& argv, const ProcessResult& result,
+                         std::chrono::milliseconds timeout) {
   const std::string tool = argv.empty() ? "command" : std::filesystem::path(argv[0]).filename().string();
-  std::string text = timed_out ? fmt::format("step '{}' failed: {} did not finish in time and was stopped (exit code {})",
-                                             step, tool, exit_code)
-                               : fmt::format("step '{}' failed: {} exited with code {}", step, tool, exit_code);
+  std::string text =
+      result.timed_out
+          ? fmt::format("step '{}' failed: {} did not finish within {}: {} after the timeout", step, tool,
+                        format_timeout(timeout), describe_end(result))
+          : fmt::format("step '{}' failed: {} {}", step, tool, describe_end(result));
   text += "\n  command: " + format_command(argv).substr(2);
-  if (!err.empty()) text += "\n  stderr:\n" + last_lines(err, 20);
-  else if (!out.empty()) text += "\n  stdout (stderr was empty):\n" + last_lines(out, 20);
+  if (!result.err.empty()) text += "\n  stderr:\n" + last_lines(result.err, 20);
+  else if (!result.out.empty()) text += "\n  stdout (stderr was empty):\n" + last_lines(result.out, 20);
   else text += "\n  stderr: (empty)";
   return text;
 }
 }  // namespace
 
-StepFailure::StepFailure(std::string step, std::vector<std::string> argv, int exit_code, bool timed_out,
-                         std::string err, std::string out)
-    : RuntimeError(failure_text(step, argv, exit_code, timed_out, err, out)), step_(std::move(step)) {}
+StepFailure::StepFailure(std::string step, const std::vector<std::string>& argv, const ProcessResult& result,
+                         std::chrono::milliseconds timeout)
+    : RuntimeError(failure_text(step, argv, result, timeout)), step_(std::move(step)) {}
 
 StepFailure::StepFailure(std::string step, std::string message)
     : RuntimeError(fmt::format("step '{}' failed: {}", step, message)), step_(std::move(step)) {}
 
 ProcessResult run_step(ProcessRunner& runner, const std::string& step, ProcessRequest request) {
   ProcessResult r = runner.run(request);
-  if (!r.ok()) throw StepFailure(step, request.argv, r.exit_code, r.timed_out, r.err, r.out);
+  if (!r.ok()) throw StepFailure(step, request.argv, r, request.timeout);
   return r;
 }
 

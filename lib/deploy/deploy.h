@@ -51,8 +51,8 @@ struct DeployOptions {
 // An external command that failed: which step, what ran, how it ended.
 class StepFailure : public RuntimeError {
  public:
-  StepFailure(std::string step, std::vector<std::string> argv, int exit_code, bool timed_out, std::string err,
-              std::string out);
+  StepFailure(std::string step, const std::vector<std::string>& argv, const ProcessResult& result,
+              std::chrono::milliseconds timeout);
   StepFailure(std::string step, std::string message);  // a failure that is not a command's exit
   const std::string& step() const { return step_; }
 

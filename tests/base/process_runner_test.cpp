@@ -1,6 +1,7 @@
 // The process seam every deploy command goes through, and the TCP readiness probe.
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <thread>
 
 #include "deploy_fakes.h"
@@ -67,6 +68,38 @@ TEST(SystemProcessRunner, TimeoutStopsTheWholeProcessGroup) {
   EXPECT_FALSE(r.ok());
   EXPECT_EQ(r.out, "");
   EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
+}
+
+// The child is reaped once, by whoever sees it end: the exit code is the signal that ended it.
+TEST(SystemProcessRunner, AChildKilledAfterItsTimeoutReportsTheSignal) {
+  SystemProcessRunner runner;
+  ProcessRequest req = cmd({"/bin/sleep", "30"});
+  req.timeout = 200ms;
+  const auto r = runner.run(req);
+  EXPECT_TRUE(r.timed_out);
+  EXPECT_EQ(r.exit_code, 128 + SIGTERM);
+  EXPECT_EQ(r.signal, SIGTERM);
+  EXPECT_EQ(describe_end(r), "killed by signal 15 (SIGTERM)");
+}
+
+TEST(SystemProcessRunner, AChildThatIgnoresSigtermIsKilledAfterTheGracePeriod) {
+  SystemProcessRunner runner;
+  ProcessRequest req = cmd({"/bin/sh", "-c", "trap '' TERM; sleep 30"});  // sleep inherits the ignored TERM
+  req.timeout = 200ms;
+  const auto r = runner.run(req);
+  EXPECT_TRUE(r.timed_out);
+  EXPECT_EQ(r.exit_code, 128 + SIGKILL);
+  EXPECT_EQ(describe_end(r), "killed by signal 9 (SIGKILL)");
+}
+
+TEST(SystemProcessRunner, AChildThatExitsOnSigtermReportsItsExitCode) {
+  SystemProcessRunner runner;
+  ProcessRequest req = cmd({"/bin/sh", "-c", "trap 'exit 0' TERM; sleep 30 & wait"});
+  req.timeout = 200ms;
+  const auto r = runner.run(req);
+  EXPECT_TRUE(r.timed_out);
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(describe_end(r), "exited with code 0");
 }
 
 TEST(SystemProcessRunner, MissingProgramIs127WithAMessage) {
