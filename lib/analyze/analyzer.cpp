@@ -165,6 +165,7 @@ struct FrameResult {
   bool decoded = false;
   TrafficClass traffic_class = TrafficClass::unclassified;
   std::uint16_t sid = 0;
+  SidArrival arrival = SidArrival::in_order;  // in its stream (in_order for untracked streams)
 };
 
 }  // namespace
@@ -254,7 +255,8 @@ FrameResult process_frame(Analyzer::Capture& c, std::size_t capture_index, const
   }
 
   const StreamKey key{result.traffic_class, d.udp.src_ip, d.udp.dst_ip, d.udp.src_port, d.udp.dst_port};
-  if (Stream* s = c.stream_for(key, config.nominal_period_ns)) s->sequence.observe(d.coordinates.sid, f.timestamp_ns);
+  if (Stream* s = c.stream_for(key, config.nominal_period_ns))
+    result.arrival = s->sequence.observe(d.coordinates.sid, f.timestamp_ns);
   else ++r.streams_not_tracked;
 
   // Pose-correction loop as seen at the robot host: everything the switch forwards carries
@@ -287,6 +289,13 @@ void Analyzer::add_capture(FrameSource& source, const std::filesystem::path& clo
   report_progress(c, progress_sink_, true);
 }
 
+namespace {
+
+bool is_command(const FrameResult& r) { return r.decoded && r.traffic_class == TrafficClass::operator_command; }
+bool is_new_command(const FrameResult& r) { return is_command(r) && r.arrival != SidArrival::duplicate; }
+
+}  // namespace
+
 void Analyzer::add_capture_pair(FrameSource& before, const std::filesystem::path& before_key, FrameSource& after,
                                 const std::filesystem::path& after_key) {
   Capture& b = start(before, before_key, "before");
@@ -298,6 +307,9 @@ void Analyzer::add_capture_pair(FrameSource& before, const std::filesystem::path
   // The after stream is a subsequence of the before stream (suppression only drops). Walk
   // both: a window of up to 65 536 before-SIDs not yet matched, and a per-SID count of what
   // is in the window, so an after frame with no partner costs O(1) once the window is full.
+  // Only commands count: a duplicate (one command captured twice) is skipped on either side,
+  // as it would otherwise be a discard of its own (before) or search a whole SID wrap ahead
+  // for a partner and shift every later match by one wrap (after).
   std::vector<std::uint16_t> window(kSidSpace);
   std::vector<std::uint32_t> in_window(kSidSpace, 0);
   std::size_t head = 0, size = 0;
@@ -307,7 +319,7 @@ void Analyzer::add_capture_pair(FrameSource& before, const std::filesystem::path
     CapturedFrame f;
     while (before.next(f)) {
       FrameResult r = process_frame(b, b_index, f, config_, *shared_, frame_sink_, progress_sink_);
-      if (r.decoded && r.traffic_class == TrafficClass::operator_command) {
+      if (is_new_command(r)) {
         window[(head + size) % kSidSpace] = r.sid;
         ++size;
         ++in_window[r.sid];
@@ -326,7 +338,12 @@ void Analyzer::add_capture_pair(FrameSource& before, const std::filesystem::path
   CapturedFrame f;
   while (after.next(f)) {
     FrameResult r = process_frame(a, a_index, f, config_, *shared_, frame_sink_, progress_sink_);
-    if (!r.decoded || r.traffic_class != TrafficClass::operator_command) continue;
+    if (r.arrival == SidArrival::late && is_command(r)) {
+      // Its before frame was passed over, and counted as discarded, when a later SID matched.
+      if (discarded > 0) --discarded;
+      continue;
+    }
+    if (!is_new_command(r)) continue;
     while (in_window[r.sid] == 0 && size < kSidSpace && !before_done) pull();
     if (in_window[r.sid] == 0) {
       ++not_in_before;

@@ -13,8 +13,9 @@ constexpr std::uint64_t kExtendedOrigin = kSidSpace * 1024;
 SequenceTracker::SequenceTracker(std::uint64_t nominal_period_ns)
     : period_ns_(nominal_period_ns), seen_(std::make_unique<std::bitset<65536>>()) {}
 
-void SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns) {
+SidArrival SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns) {
   std::uint64_t extended;
+  SidArrival arrival = SidArrival::in_order;
   if (frames_ == 0) {
     first_sid_ = sid;
     extended = kExtendedOrigin + sid;
@@ -32,14 +33,17 @@ void SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns) {
       seen_->set(sid);
     } else if (delta == 0 || seen_->test(sid)) {
       ++duplicates_;
+      arrival = SidArrival::duplicate;
     } else if (extended < first_extended_) {
       // Late packet from before the first one seen: the stream starts earlier than we thought.
+      arrival = SidArrival::late;
       ++reordered_;
       missing_ += first_extended_ - extended - 1;
       first_extended_ = extended;
       first_sid_ = sid;
       seen_->set(sid);
     } else {
+      arrival = SidArrival::late;
       ++reordered_;
       --missing_;
       seen_->set(sid);
@@ -51,6 +55,7 @@ void SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns) {
   previous_extended_ = extended;
   previous_ns_ = capture_ns;
   if (capture_ns > last_ns_) last_ns_ = capture_ns;
+  return arrival;
 }
 
 void SequenceTracker::record_timing(std::uint64_t extended, std::uint64_t capture_ns) {

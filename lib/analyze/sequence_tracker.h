@@ -20,11 +20,18 @@
 
 namespace edgep4 {
 
+// What one frame's SID was to its stream.
+enum class SidArrival {
+  in_order,   // the first SID, or ahead of the highest seen
+  late,       // behind the highest, not seen before ("reordered")
+  duplicate,  // seen before
+};
+
 class SequenceTracker {
  public:
   explicit SequenceTracker(std::uint64_t nominal_period_ns = 1000000);
 
-  void observe(std::uint16_t sid, std::uint64_t capture_ns);
+  SidArrival observe(std::uint16_t sid, std::uint64_t capture_ns);
 
   std::uint64_t frames() const { return frames_; }
   std::uint64_t missing() const { return missing_; }      // SIDs skipped and never arrived late

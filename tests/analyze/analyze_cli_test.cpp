@@ -1,8 +1,10 @@
 // edgep4 analyze end to end: captures with known telemetry through the real binary.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -370,5 +372,116 @@ TEST(AnalyzeCli, LoopMatchesAcrossSentAndReceivedCapturesInEitherOrder) {
     EXPECT_EQ(j["loop"]["matched"], 4) << order[0];
     EXPECT_EQ(j["loop"]["corrections_without_feedback"], 0);
     EXPECT_EQ(j["loop"]["delay_ns"]["p99_9"], 70000);
+  }
+}
+
+namespace {
+
+// A 200 s run at the robot host: feedback SIDs 0 .. 199 999 at 1 kHz (the 16-bit SID wraps
+// three times), every 10th corrected 50 to 56 us later.
+struct LoopRun {
+  std::vector<TestFrame> sent, received, all;
+};
+LoopRun two_hundred_second_loop_run() {
+  LoopRun run;
+  for (std::uint64_t k = 0; k < 200000; ++k) {
+    TestFrame fb;
+    fb.capture_ns = k * kMs;
+    fb.sid = static_cast<std::uint16_t>(k);
+    run.sent.push_back(fb);
+    run.all.push_back(fb);
+    if (k % 10 != 0) continue;
+    TestFrame c = fb;
+    c.capture_ns += 50000 + 1000 * (k / 10 % 7);
+    c.telemetry = telemetry_with(0, 300, wire::TaskKind::pose_correction, wire::kFlagClone, 1, 1);
+    run.received.push_back(c);
+    run.all.push_back(c);
+  }
+  return run;
+}
+
+}  // namespace
+
+TEST(AnalyzeCli, LoopMatchesEveryCorrectionWhenARunOverSeveralSidWrapsIsSplitIntoCaptures) {
+  ScratchDir dir;
+  const LoopRun run = two_hundred_second_loop_run();
+  write_capture(dir / "all.pcap", run.all);
+  write_capture(dir / "sent.pcap", run.sent);
+  write_capture(dir / "received.pcap", run.received);
+  const auto half = std::partition_point(run.all.begin(), run.all.end(),
+                                         [](const TestFrame& f) { return f.capture_ns < 100000 * kMs; });
+  write_capture(dir / "first-100s.pcap", {run.all.begin(), half});
+  write_capture(dir / "last-100s.pcap", {half, run.all.end()});
+
+  const json one = run_json({"--quiet", (dir / "all.pcap").string()}, dir)["loop"];
+  EXPECT_EQ(one["feedback"], 200000);
+  EXPECT_EQ(one["corrections"], 20000);
+  EXPECT_EQ(one["matched"], 20000);
+  EXPECT_EQ(one["delay_ns"]["min"], 50000);
+  EXPECT_EQ(one["delay_ns"]["max"], 56000);
+  for (const auto& split : {std::vector<std::string>{"sent.pcap", "received.pcap"},
+                            std::vector<std::string>{"received.pcap", "sent.pcap"},
+                            std::vector<std::string>{"first-100s.pcap", "last-100s.pcap"}}) {
+    const json loop = run_json({"--quiet", (dir / split[0]).string(), (dir / split[1]).string()}, dir)["loop"];
+    EXPECT_EQ(loop["matched"], 20000) << split[0] << " " << split[1];
+    EXPECT_EQ(loop, one) << split[0] << " " << split[1];
+  }
+}
+
+namespace {
+
+// The operator's 200 000 commands (SIDs wrap three times) and the 20 000 that suppression
+// passed (every 10th), each with the frame of command `duplicated` in it twice when given;
+// with `late`, that passed command arrives after the next one that passed.
+struct TremorRun {
+  std::vector<TestFrame> before, after;
+};
+TremorRun two_hundred_thousand_commands(std::optional<std::uint64_t> duplicated_before,
+                                        std::optional<std::uint64_t> duplicated_after,
+                                        std::optional<std::uint64_t> late = std::nullopt) {
+  TremorRun run;
+  for (std::uint64_t k = 0; k < 200000; ++k) {
+    TestFrame f;
+    f.sid = static_cast<std::uint16_t>(k);
+    f.capture_ns = k * kMs;
+    run.before.push_back(f);
+    if (duplicated_before == k) run.before.push_back(f);
+    if (k % 10 != 0) continue;
+    f.capture_ns += 30000;
+    f.telemetry = telemetry_with(0, 200, wire::TaskKind::tremor_suppression);
+    run.after.push_back(f);
+    if (duplicated_after == k) run.after.push_back(f);
+    if (late && *late + 10 == k) std::swap(run.after.back(), run.after[run.after.size() - 2]);
+  }
+  return run;
+}
+
+}  // namespace
+
+// The case: one duplicated frame made the after stream match one SID wrap ahead
+// from there on (186 552 discarded). A duplicate is one command captured twice: it neither
+// takes a second before frame nor counts as a second discard; a late one was passed, not
+// discarded.
+TEST(AnalyzeCli, TremorBeforeAfterCountsEachCommandOnceWhenAFrameIsDuplicatedOrLate) {
+  ScratchDir dir;
+  struct Case {
+    const char* what;
+    std::optional<std::uint64_t> before, after, late;
+  };
+  const Case cases[] = {
+      {"no duplicate", std::nullopt, std::nullopt, std::nullopt},
+      {"a passed command twice in the after capture", std::nullopt, 100000, std::nullopt},
+      {"a passed command twice in the before capture", 100000, std::nullopt, std::nullopt},
+      {"a discarded command twice in the before capture", 100001, std::nullopt, std::nullopt},
+      {"a passed command late in the after capture", std::nullopt, std::nullopt, 100000},
+  };
+  for (const auto& c : cases) {
+    const TremorRun run = two_hundred_thousand_commands(c.before, c.after, c.late);
+    write_capture(dir / "before.pcap", run.before);
+    write_capture(dir / "after.pcap", run.after);
+    const json t = run_json({"--quiet", "--before", (dir / "before.pcap").string(), (dir / "after.pcap").string()},
+                            dir)["tremor"][0];
+    EXPECT_EQ(t["discarded"], 180000) << c.what;
+    EXPECT_EQ(t["after_not_in_before"], 0) << c.what;
   }
 }

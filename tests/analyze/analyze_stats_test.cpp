@@ -152,6 +152,16 @@ TEST(SequenceTracker, GapsDuplicatesAndReordering) {
   EXPECT_EQ(t.frames() - t.duplicates() + t.missing(), t.expected());
 }
 
+TEST(SequenceTracker, SaysHowEachSidArrived) {
+  SequenceTracker t;
+  EXPECT_EQ(t.observe(10, 1), SidArrival::in_order);
+  EXPECT_EQ(t.observe(12, 2), SidArrival::in_order);
+  EXPECT_EQ(t.observe(11, 3), SidArrival::late);
+  EXPECT_EQ(t.observe(11, 4), SidArrival::duplicate);
+  EXPECT_EQ(t.observe(12, 5), SidArrival::duplicate);
+  EXPECT_EQ(t.observe(9, 6), SidArrival::late);  // before the first seen
+}
+
 TEST(SequenceTracker, WrapsAt65536) {
   SequenceTracker t;
   feed(t, {65533, 65534, 65535, 1, 0, 2, 65535, 4});
