@@ -4,11 +4,12 @@
 
 #include <algorithm>
 #include <array>
-#include <bitset>
 #include <cmath>
 
 #include "decimated_path.h"
+#include "loop_matcher.h"
 #include "sequence_tracker.h"
+#include "sid_unwrap.h"
 #include "trajectory.h"
 
 namespace edgep4 {
@@ -17,7 +18,6 @@ namespace {
 
 constexpr std::size_t kMaxStreamsPerCapture = 64;  // a testbed has a handful; bounds memory
 constexpr std::size_t kMaxPortPairs = 64;
-constexpr std::size_t kSidSpace = 65536;
 constexpr std::uint64_t kProgressEvery = 65536;
 
 struct StreamKey {
@@ -44,37 +44,8 @@ struct Analyzer::Shared {
   std::vector<PortPair> port_pairs;
   std::size_t last_pair = 0;
   std::uint64_t port_pairs_not_tracked = 0;
-  LogLinearHistogram loop_delay;
-  LoopReport loop;
-  // Pose-correction loop, matched by SID over all captures (a robot host's traffic may come
-  // as one capture or as sent/received files), in either order: the capture time of the
-  // latest unmatched feedback and of the latest unmatched correction per SID.
-  std::array<std::uint64_t, kSidSpace> feedback_ns{};
-  std::array<std::uint64_t, kSidSpace> correction_ns{};
-  std::bitset<kSidSpace> feedback_pending, correction_pending;
-
-  void feedback(std::uint16_t sid, std::uint64_t ns) {
-    ++loop.feedback;
-    if (correction_pending.test(sid) && correction_ns[sid] >= ns) {
-      correction_pending.reset(sid);
-      ++loop.matched;
-      loop_delay.record(correction_ns[sid] - ns);
-      return;
-    }
-    feedback_ns[sid] = ns;
-    feedback_pending.set(sid);
-  }
-  void correction(std::uint16_t sid, std::uint64_t ns) {
-    ++loop.corrections;
-    if (feedback_pending.test(sid) && feedback_ns[sid] <= ns) {
-      feedback_pending.reset(sid);
-      ++loop.matched;
-      loop_delay.record(ns - feedback_ns[sid]);
-      return;
-    }
-    correction_ns[sid] = ns;
-    correction_pending.set(sid);
-  }
+  LoopMatcher loop;  // over all captures, so sent and received files match as one capture
+  explicit Shared(std::uint64_t nominal_period_ns) : loop(nominal_period_ns) {}
 
   void record_residence(TrafficClass c, std::uint16_t in, std::uint16_t out, std::uint64_t ns) {
     residence_by_class[static_cast<std::size_t>(c)].record(ns);
@@ -155,7 +126,8 @@ struct Analyzer::Capture {
   }
 };
 
-Analyzer::Analyzer(AnalyzeConfig config) : config_(std::move(config)), shared_(std::make_unique<Shared>()) {}
+Analyzer::Analyzer(AnalyzeConfig config)
+    : config_(std::move(config)), shared_(std::make_unique<Shared>(config_.nominal_period_ns)) {}
 Analyzer::~Analyzer() = default;
 
 namespace {
@@ -263,8 +235,8 @@ FrameResult process_frame(Analyzer::Capture& c, std::size_t capture_index, const
   // telemetry, so a feedback frame without it is one the robot host sent.
   const bool feedback = !d.has_telemetry && (result.traffic_class == TrafficClass::robot_feedback ||
                                              result.traffic_class == TrafficClass::unclassified);
-  if (feedback) shared.feedback(result.sid, f.timestamp_ns);
-  else if (result.traffic_class == TrafficClass::pose_correction_clone) shared.correction(result.sid, f.timestamp_ns);
+  if (feedback) shared.loop.feedback(result.sid, f.timestamp_ns);
+  else if (result.traffic_class == TrafficClass::pose_correction_clone) shared.loop.correction(result.sid, f.timestamp_ns);
 
   if (result.traffic_class == TrafficClass::operator_command) {
     ++c.operator_frames;
@@ -408,9 +380,7 @@ AnalysisReport Analyzer::finish() {
     rep.residence_by_port_pair.push_back(std::move(g));
   }
   rep.port_pairs_not_tracked = shared_->port_pairs_not_tracked;
-  rep.loop = shared_->loop;
-  rep.loop.corrections_without_feedback = rep.loop.corrections - rep.loop.matched;
-  rep.loop.delay_ns = summarize(shared_->loop_delay);
+  rep.loop = shared_->loop.report();
 
   const double period_s = static_cast<double>(config_.nominal_period_ns) * 1e-9;
   struct OperatorTotals {

@@ -2,13 +2,10 @@
 
 #include <cmath>
 
+#include "sid_unwrap.h"
+
 namespace edgep4 {
 
-namespace {
-constexpr std::uint64_t kSidSpace = 65536;
-// The extended SID starts high so that late packets before the first one never go negative.
-constexpr std::uint64_t kExtendedOrigin = kSidSpace * 1024;
-}  // namespace
 
 SequenceTracker::SequenceTracker(std::uint64_t nominal_period_ns)
     : period_ns_(nominal_period_ns), seen_(std::make_unique<std::bitset<65536>>()) {}
@@ -18,13 +15,13 @@ SidArrival SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns)
   SidArrival arrival = SidArrival::in_order;
   if (frames_ == 0) {
     first_sid_ = sid;
-    extended = kExtendedOrigin + sid;
+    extended = kExtendedSidOrigin + sid;
     first_extended_ = highest_extended_ = extended;
     first_ns_ = capture_ns;
     seen_->set(sid);
   } else {
-    const auto delta = static_cast<std::int16_t>(static_cast<std::uint16_t>(sid - static_cast<std::uint16_t>(highest_extended_)));
-    extended = highest_extended_ + static_cast<std::uint64_t>(static_cast<std::int64_t>(delta));
+    extended = extend_sid(highest_extended_, sid);
+    const auto delta = static_cast<std::int64_t>(extended - highest_extended_);
     if (delta > 0) {
       // Forget SIDs skipped over, so that an old bit from the previous wrap cannot pass for a new arrival.
       for (std::uint64_t e = highest_extended_ + 1; e < extended; ++e) seen_->reset(e % kSidSpace);
