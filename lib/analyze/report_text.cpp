@@ -7,12 +7,34 @@
 
 namespace edgep4 {
 
+namespace {
+
+struct DurationUnit {
+  double ns;
+  int decimals;
+  const char* name;
+};
+constexpr DurationUnit kDurationUnits[] = {{1, 0, "ns"}, {1e3, 2, "µs"}, {1e6, 3, "ms"}, {1e9, 3, "s"}};
+
+std::size_t integer_digits(const std::string& number) {
+  std::size_t n = 0;
+  for (char c : number) {
+    if (c == '.') break;
+    n += c >= '0' && c <= '9';
+  }
+  return n;
+}
+
+}  // namespace
+
+// The unit is chosen by the value as printed, not as measured: 999.9995 ms rounds to
+// "1000.000" in ms, and is "1.000 s", as a neighbouring 1 000 000 000 ns is.
 std::string format_duration_ns(double ns) {
-  const double a = std::fabs(ns);
-  if (a < 1e3) return fmt::format("{:.0f} ns", ns);
-  if (a < 1e6) return fmt::format("{:.2f} µs", ns / 1e3);
-  if (a < 1e9) return fmt::format("{:.3f} ms", ns / 1e6);
-  return fmt::format("{:.3f} s", ns / 1e9);
+  for (const DurationUnit& unit : kDurationUnits) {
+    const std::string digits = fmt::format("{:.{}f}", ns / unit.ns, unit.decimals);
+    if (integer_digits(digits) <= 3 || &unit == &std::end(kDurationUnits)[-1]) return digits + " " + unit.name;
+  }
+  return {};
 }
 
 std::string undecodable_reasons(const CaptureReport& c) {

@@ -54,12 +54,31 @@ struct Frame {
   double sy(double y) const { return py0 + (y - y0) / (y1 - y0) * (py1 - py0); }
 };
 
-std::string open_svg(const SvgAxes& axes) {
+// Legends and notes go in rows below the axes, never over the data (a trajectory fills its
+// whole plot area, and a CDF ends in the top right corner).
+constexpr double kFooterRow = 15;
+
+std::string open_svg(const SvgAxes& axes, std::size_t footer_rows = 0) {
+  const double height = kHeight + kFooterRow * static_cast<double>(footer_rows);
   return fmt::format(
       "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {0} {1}\" width=\"{0}\" height=\"{1}\" role=\"img\" "
       "aria-label=\"{2}\">\n<rect width=\"{0}\" height=\"{1}\" fill=\"#fff\"/>\n"
       "<text x=\"{3}\" y=\"18\" font-size=\"14\" font-weight=\"bold\">{2}</text>\n",
-      kWidth, kHeight, html_escape(axes.title), kLeft);
+      kWidth, height, html_escape(axes.title), kLeft);
+}
+
+// One footer row per entry: a colour swatch and its label, or (no colour) a note.
+std::string footer(const std::vector<std::pair<std::string, std::string>>& entries) {
+  std::string s;
+  double y = kHeight + 8;
+  for (const auto& [label, color] : entries) {
+    if (!color.empty())
+      s += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"12\" height=\"3\" fill=\"{}\"/>", kLeft, y - 4, color);
+    s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"11\"{}>{}</text>\n", color.empty() ? kLeft : kLeft + 18,
+                     y, color.empty() ? " fill=\"#555\"" : "", html_escape(label));
+    y += kFooterRow;
+  }
+  return s;
 }
 
 std::string draw_axes(const Frame& f, const SvgAxes& axes) {
@@ -87,18 +106,6 @@ std::string draw_axes(const Frame& f, const SvgAxes& axes) {
   return s + "</g>\n";
 }
 
-std::string legend(const std::vector<std::pair<std::string, std::string>>& entries) {
-  std::string s;
-  double y = kTop + 14;
-  for (const auto& [label, color] : entries) {
-    s += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"12\" height=\"3\" fill=\"{}\"/>"
-                     "<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"11\">{}</text>\n",
-                     kWidth - kRight - 190, y - 4, color, kWidth - kRight - 172, y, html_escape(label));
-    y += 15;
-  }
-  return s;
-}
-
 std::string empty_plot(const SvgAxes& axes) {
   return open_svg(axes) + fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" fill=\"#888\">no data</text>\n</svg>\n",
                                       kWidth / 2, kHeight / 2);
@@ -106,9 +113,38 @@ std::string empty_plot(const SvgAxes& axes) {
 
 }  // namespace
 
-std::string svg_histogram(const std::vector<LogLinearHistogram::Bin>& bins, const SvgAxes& axes,
+namespace {
+
+// The x range a histogram shows: up to the bin holding the 99th percentile. A log axis would
+// not help: a switch's residences sit within a few percent of one value, which a log axis
+// still draws as one bar beside a distant outlier. Clipping keeps the bulk's shape readable;
+// the clipped samples are counted in a note, and the CDF beside it shows the full range.
+struct ShownBins {
+  std::vector<LogLinearHistogram::Bin> bins;
+  std::uint64_t hidden = 0;  // samples in bins above the last shown
+};
+
+ShownBins bins_up_to_p99(const std::vector<LogLinearHistogram::Bin>& bins) {
+  std::uint64_t total = 0;
+  for (const auto& b : bins) total += b.count;
+  const std::uint64_t rank = nearest_rank(kP99, total);
+  ShownBins shown;
+  std::uint64_t seen = 0;
+  for (const auto& b : bins) {
+    if (seen >= rank) shown.hidden += b.count;
+    else shown.bins.push_back(b);
+    seen += b.count;
+  }
+  return shown;
+}
+
+}  // namespace
+
+std::string svg_histogram(const std::vector<LogLinearHistogram::Bin>& all_bins, const SvgAxes& axes,
                           const std::string& color, unsigned bars) {
-  if (bins.empty()) return empty_plot(axes);
+  if (all_bins.empty()) return empty_plot(axes);
+  const ShownBins shown = bins_up_to_p99(all_bins);
+  const auto& bins = shown.bins;
   const double lo = static_cast<double>(bins.front().lower);
   // Integer bar widths: samples are integers, so a fractional width would alias into stripes.
   const double span = static_cast<double>(bins.back().lower) + 1 - lo;
@@ -122,7 +158,14 @@ std::string svg_histogram(const std::vector<LogLinearHistogram::Bin>& bins, cons
   }
   const double top = static_cast<double>(*std::max_element(counts.begin(), counts.end()));
   Frame f{lo, hi, 0, top * 1.05};
-  std::string s = open_svg(axes) + draw_axes(f, axes);
+  std::vector<std::pair<std::string, std::string>> notes;
+  if (shown.hidden > 0) {
+    const auto xf = axes.x_format ? axes.x_format : default_format;
+    notes.emplace_back(fmt::format("{} sample{} above {} not shown", shown.hidden, shown.hidden == 1 ? "" : "s",
+                                   xf(static_cast<double>(bins.back().lower))),
+                       "");
+  }
+  std::string s = open_svg(axes, notes.size()) + draw_axes(f, axes);
   for (unsigned i = 0; i < bars; ++i) {
     if (counts[i] == 0) continue;
     const double x0 = f.sx(lo + i * width), x1 = f.sx(lo + (i + 1) * width);
@@ -130,7 +173,7 @@ std::string svg_histogram(const std::vector<LogLinearHistogram::Bin>& bins, cons
     s += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\"><title>{}</title></rect>\n",
                      x0, y, std::max(x1 - x0 - 1, 1.0), f.py0 - y, color, counts[i]);
   }
-  return s + "</svg>\n";
+  return s + footer(notes) + "</svg>\n";
 }
 
 std::string svg_cdf(const std::vector<std::pair<std::string, std::vector<LogLinearHistogram::Bin>>>& series,
@@ -144,7 +187,7 @@ std::string svg_cdf(const std::vector<std::pair<std::string, std::vector<LogLine
   if (lo > hi) return empty_plot(axes);
   if (hi <= lo) hi = lo + 1;
   Frame f{lo, hi, 0, 1};
-  std::string s = open_svg(axes) + draw_axes(f, axes);
+  std::string s = draw_axes(f, axes);
   std::vector<std::pair<std::string, std::string>> keys;
   for (std::size_t k = 0; k < series.size(); ++k) {
     const auto& [label, bins] = series[k];
@@ -163,7 +206,7 @@ std::string svg_cdf(const std::vector<std::pair<std::string, std::vector<LogLine
     s += fmt::format("<path d=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"2\"/>\n", path, color);
     keys.emplace_back(label, color);
   }
-  return s + legend(keys) + "</svg>\n";
+  return open_svg(axes, keys.size()) + s + footer(keys) + "</svg>\n";
 }
 
 std::string svg_lines(const std::vector<SvgSeries>& series, const SvgAxes& axes) {
@@ -183,7 +226,7 @@ std::string svg_lines(const std::vector<SvgSeries>& series, const SvgAxes& axes)
     f.x0 = cx - per_px * (f.px1 - f.px0) / 2, f.x1 = cx + per_px * (f.px1 - f.px0) / 2;
     f.y0 = cy - per_px * (f.py0 - f.py1) / 2, f.y1 = cy + per_px * (f.py0 - f.py1) / 2;
   }
-  std::string s = open_svg(axes) + draw_axes(f, axes);
+  std::string s = draw_axes(f, axes);
   std::vector<std::pair<std::string, std::string>> keys;
   for (const auto& sr : series) {
     if (sr.points.empty()) continue;
@@ -193,7 +236,7 @@ std::string svg_lines(const std::vector<SvgSeries>& series, const SvgAxes& axes)
                      pts, sr.color);
     keys.emplace_back(sr.label, sr.color);
   }
-  return s + legend(keys) + "</svg>\n";
+  return open_svg(axes, keys.size()) + s + footer(keys) + "</svg>\n";
 }
 
 }  // namespace edgep4

@@ -1,5 +1,6 @@
 #pragma once
 // Small inline-SVG plots for the analyze HTML page: no scripts, no external resources.
+// Legends and notes sit in rows below the axes, outside the plot area.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -23,7 +24,8 @@ struct SvgAxes {
   bool equal_aspect = false;  // x-y trajectories: one mm is as long on both axes
 };
 
-// Bars from histogram bins, re-binned into at most `bars` equal-width bars over [min, max].
+// Bars from histogram bins, re-binned into at most `bars` equal-width bars from the minimum
+// to the 99th percentile; samples above it are counted in a note below the plot.
 std::string svg_histogram(const std::vector<LogLinearHistogram::Bin>& bins, const SvgAxes& axes,
                           const std::string& color, unsigned bars = 40);
 // Empirical CDF as step lines, one series per distribution (bins from the same histogram type).
