@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <array>
-#include <bitset>
 #include <cmath>
 
+#include "decimated_path.h"
+#include "loop_matcher.h"
 #include "sequence_tracker.h"
+#include "sid_unwrap.h"
 #include "trajectory.h"
 
 namespace edgep4 {
@@ -16,7 +18,6 @@ namespace {
 
 constexpr std::size_t kMaxStreamsPerCapture = 64;  // a testbed has a handful; bounds memory
 constexpr std::size_t kMaxPortPairs = 64;
-constexpr std::size_t kSidSpace = 65536;
 constexpr std::uint64_t kProgressEvery = 65536;
 
 struct StreamKey {
@@ -32,34 +33,6 @@ struct Stream {
   Stream(StreamKey k, std::uint64_t period) : key(k), sequence(period) {}
 };
 
-// Keeps every stride-th point and doubles the stride when full, so any length fits.
-class DecimatedPath {
- public:
-  DecimatedPath() { points_.reserve(kTrajectoryPoints); }
-  void add(TrajectoryPoint p) {
-    last_ = p;
-    const std::uint64_t i = n_++;
-    if (i % stride_ != 0) return;
-    if (points_.size() == kTrajectoryPoints) {
-      for (std::size_t k = 0; k < points_.size() / 2; ++k) points_[k] = points_[2 * k];
-      points_.resize(points_.size() / 2);
-      stride_ *= 2;
-      if (i % stride_ != 0) return;
-    }
-    points_.push_back(p);
-  }
-  std::vector<TrajectoryPoint> points() const {
-    std::vector<TrajectoryPoint> out = points_;
-    if (n_ > 0 && (n_ - 1) % stride_ != 0) out.push_back(last_);  // always end where the path ends
-    return out;
-  }
-
- private:
-  std::vector<TrajectoryPoint> points_;
-  TrajectoryPoint last_;
-  std::uint64_t n_ = 0, stride_ = 1;
-};
-
 }  // namespace
 
 struct Analyzer::Shared {
@@ -71,37 +44,8 @@ struct Analyzer::Shared {
   std::vector<PortPair> port_pairs;
   std::size_t last_pair = 0;
   std::uint64_t port_pairs_not_tracked = 0;
-  LogLinearHistogram loop_delay;
-  LoopReport loop;
-  // Pose-correction loop, matched by SID over all captures (a robot host's traffic may come
-  // as one capture or as sent/received files), in either order: the capture time of the
-  // latest unmatched feedback and of the latest unmatched correction per SID.
-  std::array<std::uint64_t, kSidSpace> feedback_ns{};
-  std::array<std::uint64_t, kSidSpace> correction_ns{};
-  std::bitset<kSidSpace> feedback_pending, correction_pending;
-
-  void feedback(std::uint16_t sid, std::uint64_t ns) {
-    ++loop.feedback;
-    if (correction_pending.test(sid) && correction_ns[sid] >= ns) {
-      correction_pending.reset(sid);
-      ++loop.matched;
-      loop_delay.record(correction_ns[sid] - ns);
-      return;
-    }
-    feedback_ns[sid] = ns;
-    feedback_pending.set(sid);
-  }
-  void correction(std::uint16_t sid, std::uint64_t ns) {
-    ++loop.corrections;
-    if (feedback_pending.test(sid) && feedback_ns[sid] <= ns) {
-      feedback_pending.reset(sid);
-      ++loop.matched;
-      loop_delay.record(ns - feedback_ns[sid]);
-      return;
-    }
-    correction_ns[sid] = ns;
-    correction_pending.set(sid);
-  }
+  LoopMatcher loop;  // over all captures, so sent and received files match as one capture
+  explicit Shared(std::uint64_t nominal_period_ns) : loop(nominal_period_ns) {}
 
   void record_residence(TrafficClass c, std::uint16_t in, std::uint16_t out, std::uint64_t ns) {
     residence_by_class[static_cast<std::size_t>(c)].record(ns);
@@ -182,7 +126,8 @@ struct Analyzer::Capture {
   }
 };
 
-Analyzer::Analyzer(AnalyzeConfig config) : config_(std::move(config)), shared_(std::make_unique<Shared>()) {}
+Analyzer::Analyzer(AnalyzeConfig config)
+    : config_(std::move(config)), shared_(std::make_unique<Shared>(config_.nominal_period_ns)) {}
 Analyzer::~Analyzer() = default;
 
 namespace {
@@ -192,6 +137,7 @@ struct FrameResult {
   bool decoded = false;
   TrafficClass traffic_class = TrafficClass::unclassified;
   std::uint16_t sid = 0;
+  SidArrival arrival = SidArrival::in_order;  // in its stream (in_order for untracked streams)
 };
 
 }  // namespace
@@ -281,15 +227,16 @@ FrameResult process_frame(Analyzer::Capture& c, std::size_t capture_index, const
   }
 
   const StreamKey key{result.traffic_class, d.udp.src_ip, d.udp.dst_ip, d.udp.src_port, d.udp.dst_port};
-  if (Stream* s = c.stream_for(key, config.nominal_period_ns)) s->sequence.observe(d.coordinates.sid, f.timestamp_ns);
+  if (Stream* s = c.stream_for(key, config.nominal_period_ns))
+    result.arrival = s->sequence.observe(d.coordinates.sid, f.timestamp_ns);
   else ++r.streams_not_tracked;
 
   // Pose-correction loop as seen at the robot host: everything the switch forwards carries
   // telemetry, so a feedback frame without it is one the robot host sent.
   const bool feedback = !d.has_telemetry && (result.traffic_class == TrafficClass::robot_feedback ||
                                              result.traffic_class == TrafficClass::unclassified);
-  if (feedback) shared.feedback(result.sid, f.timestamp_ns);
-  else if (result.traffic_class == TrafficClass::pose_correction_clone) shared.correction(result.sid, f.timestamp_ns);
+  if (feedback) shared.loop.feedback(result.sid, f.timestamp_ns);
+  else if (result.traffic_class == TrafficClass::pose_correction_clone) shared.loop.correction(result.sid, f.timestamp_ns);
 
   if (result.traffic_class == TrafficClass::operator_command) {
     ++c.operator_frames;
@@ -314,6 +261,13 @@ void Analyzer::add_capture(FrameSource& source, const std::filesystem::path& clo
   report_progress(c, progress_sink_, true);
 }
 
+namespace {
+
+bool is_command(const FrameResult& r) { return r.decoded && r.traffic_class == TrafficClass::operator_command; }
+bool is_new_command(const FrameResult& r) { return is_command(r) && r.arrival != SidArrival::duplicate; }
+
+}  // namespace
+
 void Analyzer::add_capture_pair(FrameSource& before, const std::filesystem::path& before_key, FrameSource& after,
                                 const std::filesystem::path& after_key) {
   Capture& b = start(before, before_key, "before");
@@ -325,6 +279,9 @@ void Analyzer::add_capture_pair(FrameSource& before, const std::filesystem::path
   // The after stream is a subsequence of the before stream (suppression only drops). Walk
   // both: a window of up to 65 536 before-SIDs not yet matched, and a per-SID count of what
   // is in the window, so an after frame with no partner costs O(1) once the window is full.
+  // Only commands count: a duplicate (one command captured twice) is skipped on either side,
+  // as it would otherwise be a discard of its own (before) or search a whole SID wrap ahead
+  // for a partner and shift every later match by one wrap (after).
   std::vector<std::uint16_t> window(kSidSpace);
   std::vector<std::uint32_t> in_window(kSidSpace, 0);
   std::size_t head = 0, size = 0;
@@ -334,7 +291,7 @@ void Analyzer::add_capture_pair(FrameSource& before, const std::filesystem::path
     CapturedFrame f;
     while (before.next(f)) {
       FrameResult r = process_frame(b, b_index, f, config_, *shared_, frame_sink_, progress_sink_);
-      if (r.decoded && r.traffic_class == TrafficClass::operator_command) {
+      if (is_new_command(r)) {
         window[(head + size) % kSidSpace] = r.sid;
         ++size;
         ++in_window[r.sid];
@@ -353,7 +310,12 @@ void Analyzer::add_capture_pair(FrameSource& before, const std::filesystem::path
   CapturedFrame f;
   while (after.next(f)) {
     FrameResult r = process_frame(a, a_index, f, config_, *shared_, frame_sink_, progress_sink_);
-    if (!r.decoded || r.traffic_class != TrafficClass::operator_command) continue;
+    if (r.arrival == SidArrival::late && is_command(r)) {
+      // Its before frame was passed over, and counted as discarded, when a later SID matched.
+      if (discarded > 0) --discarded;
+      continue;
+    }
+    if (!is_new_command(r)) continue;
     while (in_window[r.sid] == 0 && size < kSidSpace && !before_done) pull();
     if (in_window[r.sid] == 0) {
       ++not_in_before;
@@ -418,9 +380,7 @@ AnalysisReport Analyzer::finish() {
     rep.residence_by_port_pair.push_back(std::move(g));
   }
   rep.port_pairs_not_tracked = shared_->port_pairs_not_tracked;
-  rep.loop = shared_->loop;
-  rep.loop.corrections_without_feedback = rep.loop.corrections - rep.loop.matched;
-  rep.loop.delay_ns = summarize(shared_->loop_delay);
+  rep.loop = shared_->loop.report();
 
   const double period_s = static_cast<double>(config_.nominal_period_ns) * 1e-9;
   struct OperatorTotals {

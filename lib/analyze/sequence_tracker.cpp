@@ -2,28 +2,26 @@
 
 #include <cmath>
 
+#include "sid_unwrap.h"
+
 namespace edgep4 {
 
-namespace {
-constexpr std::uint64_t kSidSpace = 65536;
-// The extended SID starts high so that late packets before the first one never go negative.
-constexpr std::uint64_t kExtendedOrigin = kSidSpace * 1024;
-}  // namespace
 
 SequenceTracker::SequenceTracker(std::uint64_t nominal_period_ns)
     : period_ns_(nominal_period_ns), seen_(std::make_unique<std::bitset<65536>>()) {}
 
-void SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns) {
+SidArrival SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns) {
   std::uint64_t extended;
+  SidArrival arrival = SidArrival::in_order;
   if (frames_ == 0) {
     first_sid_ = sid;
-    extended = kExtendedOrigin + sid;
+    extended = kExtendedSidOrigin + sid;
     first_extended_ = highest_extended_ = extended;
     first_ns_ = capture_ns;
     seen_->set(sid);
   } else {
-    const auto delta = static_cast<std::int16_t>(static_cast<std::uint16_t>(sid - static_cast<std::uint16_t>(highest_extended_)));
-    extended = highest_extended_ + static_cast<std::uint64_t>(static_cast<std::int64_t>(delta));
+    extended = extend_sid(highest_extended_, sid);
+    const auto delta = static_cast<std::int64_t>(extended - highest_extended_);
     if (delta > 0) {
       // Forget SIDs skipped over, so that an old bit from the previous wrap cannot pass for a new arrival.
       for (std::uint64_t e = highest_extended_ + 1; e < extended; ++e) seen_->reset(e % kSidSpace);
@@ -32,32 +30,40 @@ void SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns) {
       seen_->set(sid);
     } else if (delta == 0 || seen_->test(sid)) {
       ++duplicates_;
+      arrival = SidArrival::duplicate;
     } else if (extended < first_extended_) {
       // Late packet from before the first one seen: the stream starts earlier than we thought.
+      arrival = SidArrival::late;
       ++reordered_;
       missing_ += first_extended_ - extended - 1;
       first_extended_ = extended;
       first_sid_ = sid;
       seen_->set(sid);
     } else {
+      arrival = SidArrival::late;
       ++reordered_;
       --missing_;
       seen_->set(sid);
     }
   }
   ++frames_;
-  if (have_previous_) {
-    const std::uint64_t delta_r = capture_ns >= previous_ns_ ? capture_ns - previous_ns_ : 0;
-    interarrival_.record(delta_r);
-    const double delta_s = (static_cast<double>(extended) - static_cast<double>(previous_extended_)) *
-                           static_cast<double>(period_ns_);
-    const double d = static_cast<double>(capture_ns) - static_cast<double>(previous_ns_) - delta_s;
-    jitter_ns_ += (std::fabs(d) - jitter_ns_) / 16.0;
-  }
+  if (have_previous_) record_timing(extended, capture_ns);
   have_previous_ = true;
   previous_extended_ = extended;
   previous_ns_ = capture_ns;
   if (capture_ns > last_ns_) last_ns_ = capture_ns;
+  return arrival;
+}
+
+void SequenceTracker::record_timing(std::uint64_t extended, std::uint64_t capture_ns) {
+  // Capture times are epoch nanoseconds (61 bits), finer than a double resolves there (256 ns):
+  // the differences are taken in integers, and only the change in transit delay, a small
+  // number, becomes a double.
+  const auto delta_r = static_cast<std::int64_t>(capture_ns - previous_ns_);
+  const auto delta_s = static_cast<std::int64_t>(extended - previous_extended_) * static_cast<std::int64_t>(period_ns_);
+  interarrival_.record(delta_r > 0 ? static_cast<std::uint64_t>(delta_r) : 0);
+  const std::int64_t transit_change = delta_r - delta_s;
+  jitter_ns_ += (std::fabs(static_cast<double>(transit_change)) - jitter_ns_) / 16.0;
 }
 
 }  // namespace edgep4
