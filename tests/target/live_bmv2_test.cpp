@@ -88,13 +88,6 @@ TEST(LiveBmv2, DeployReplayTaskAndRejectedChangeOnVethPairs) {
   EDGEP4_REQUIRE_P4_TOOL(cli, "simple_switch_CLI");
   EDGEP4_REQUIRE_P4_TOOL(p4c, "p4c-bm2-ss");
   if (::geteuid() != 0) GTEST_SKIP() << "network namespaces and veth pairs need root: live BMv2 test skipped";
-  // Known problem: when the machine is loaded (the suite runs two jobs on two cores), BMv2
-  // falls behind the 1 kHz stream by milliseconds and loses runs of 10-20 input frames before
-  // its ingress (all of them reach the veth: the kernel counters show no drop), so the tremor
-  // state diverges from the model's. On an idle machine it passes; it runs only on request
-  // until the loss is understood (issue #12).
-  if (std::getenv("EDGEP4_LIVE_BMV2") == nullptr)
-    GTEST_SKIP() << "live BMv2 test runs only with EDGEP4_LIVE_BMV2=1 (BMv2 loses input frames under CPU load)";
   VethNamespace ns(fmt::format("ep4t-{}", ::getpid()), {{"sw0", "h0"}, {"sw1", "h1"}});
   if (!ns.ok()) {
     if (p4_tools_expected()) FAIL() << "cannot create a network namespace with veth pairs: " << ns.problem();
