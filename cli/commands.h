@@ -17,6 +17,7 @@ void add_deploy(CLI::App& app, Runner& run);
 void add_task(CLI::App& app, Runner& run);
 void add_render(CLI::App& app, Runner& run);
 void add_calibrate(CLI::App& app, Runner& run);
+void add_evaluate(CLI::App& app, Runner& run);
 void add_analyze(CLI::App& app, Runner& run);
 void add_replay(CLI::App& app, Runner& run);
 

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   // checks, traffic through a live switch, then the captures.
   edgep4::cli::add_gen_table(app, run);
   edgep4::cli::add_calibrate(app, run);
+  edgep4::cli::add_evaluate(app, run);
   edgep4::cli::add_render(app, run);
   edgep4::cli::add_deploy(app, run);
   edgep4::cli::add_task(app, run);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace edgep4 {
@@ -237,6 +238,50 @@ std::string svg_lines(const std::vector<SvgSeries>& series, const SvgAxes& axes)
     keys.emplace_back(sr.label, sr.color);
   }
   return open_svg(axes, keys.size()) + s + footer(keys) + "</svg>\n";
+}
+
+namespace {
+
+// Edges halfway between neighbouring centres, so unevenly spaced sweeps still tile.
+std::vector<double> cell_edges(const std::vector<double>& centres) {
+  std::vector<double> edges;
+  const double lone = 0.5;
+  if (centres.size() == 1) return {centres[0] - lone, centres[0] + lone};
+  edges.push_back(centres[0] - (centres[1] - centres[0]) / 2);
+  for (std::size_t i = 1; i < centres.size(); ++i) edges.push_back((centres[i - 1] + centres[i]) / 2);
+  edges.push_back(centres.back() + (centres.back() - centres[centres.size() - 2]) / 2);
+  return edges;
+}
+
+std::string mix_with_white(const std::string& color, double share) {
+  unsigned r = 0, g = 0, b = 0;
+  if (color.size() == 7 && std::sscanf(color.c_str(), "#%02x%02x%02x", &r, &g, &b) != 3) r = g = b = 0;
+  auto channel = [share](unsigned c) {
+    return static_cast<unsigned>(std::lround(255.0 + (static_cast<double>(c) - 255.0) * share));
+  };
+  return fmt::format("#{:02x}{:02x}{:02x}", channel(r), channel(g), channel(b));
+}
+
+}  // namespace
+
+std::string svg_heatmap(const SvgHeatMap& map, const SvgAxes& axes, const std::string& color,
+                        const std::string& legend) {
+  if (map.xs.empty() || map.ys.empty() || map.values.size() != map.xs.size() * map.ys.size())
+    return empty_plot(axes);
+  const std::vector<double> xe = cell_edges(map.xs), ye = cell_edges(map.ys);
+  Frame f{xe.front(), xe.back(), ye.front(), ye.back()};
+  std::string cells;
+  for (std::size_t iy = 0; iy < map.ys.size(); ++iy)
+    for (std::size_t ix = 0; ix < map.xs.size(); ++ix) {
+      const double v = std::clamp(map.values[iy * map.xs.size() + ix], 0.0, 1.0);
+      const double x0 = f.sx(xe[ix]), x1 = f.sx(xe[ix + 1]), y0 = f.sy(ye[iy + 1]), y1 = f.sy(ye[iy]);
+      cells += fmt::format(
+          "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"{}\"><title>{:g}, {:g}: "
+          "{:.0f} %</title></rect>\n",
+          x0, y0, x1 - x0 + 0.3, y1 - y0 + 0.3, mix_with_white(color, v), map.xs[ix], map.ys[iy], v * 100);
+    }
+  // Cells first, then the grid and frame on top of them.
+  return open_svg(axes, 1) + cells + draw_axes(f, axes) + footer({{legend, color}}) + "</svg>\n";
 }
 
 }  // namespace edgep4

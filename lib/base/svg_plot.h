@@ -34,6 +34,15 @@ std::string svg_cdf(const std::vector<std::pair<std::string, std::vector<LogLine
 // Polylines (x-y paths).
 std::string svg_lines(const std::vector<SvgSeries>& series, const SvgAxes& axes);
 
+// A grid of shares in [0, 1] over two swept parameters, white (0) to `color` (1); each cell
+// carries its value as a tooltip. values[iy * xs.size() + ix]; xs and ys ascending centres.
+struct SvgHeatMap {
+  std::vector<double> xs, ys;
+  std::vector<double> values;
+};
+std::string svg_heatmap(const SvgHeatMap& map, const SvgAxes& axes, const std::string& color,
+                        const std::string& legend);
+
 std::string html_escape(const std::string& s);
 
 }  // namespace edgep4

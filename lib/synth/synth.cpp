@@ -275,31 +275,36 @@ GripTrace::GripTrace(const GripTraceOptions& options) : o_(options), rng_(option
                  quaternion_to_fixed(q.z, s, "qz", "synth grip"), quaternion_to_fixed(q.w, s, "qw", "synth grip")};
 }
 
+ToolAxis tool_axis(const GripTraceOptions& o) {
+  const Geometry& g = o.geometry;
+  const double angle = o.grip_case == GripCase::tilted ? o.angle_deg * pi / 180 : 0.0;
+  const double offset = o.grip_case == GripCase::tilted ? o.offset_mm : 0.0;
+  // The tool axis passes through the base column at the array's middle row, at `angle`
+  // from the column axis (the direction of increasing row), shifted by `offset` along rows.
+  return ToolAxis{g.col_of(g.base_cell) * g.gap_x_mm + offset, (g.rows - 1) * g.gap_y_mm / 2, std::sin(angle),
+                  std::cos(angle)};
+}
+
+double ToolAxis::distance_mm(double px, double py) const { return std::fabs((px - x) * uy - (py - y) * ux); }
+
 double GripTrace::coverage(unsigned cell) const {
   const Geometry& g = o_.geometry;
   if (o_.grip_case == GripCase::empty) return 1.0;  // the fingertips press on each other
-  const double angle = o_.grip_case == GripCase::tilted ? o_.angle_deg * pi / 180 : 0.0;
-  const double offset = o_.grip_case == GripCase::tilted ? o_.offset_mm : 0.0;
-  // Array frame: x along increasing column (gap_x), y along increasing row (gap_y). The
-  // tool axis passes through the base column at the array's middle row, at `angle` from the
-  // column axis (the direction of increasing row).
-  const double x0 = g.col_of(g.base_cell) * g.gap_x_mm + offset;
-  const double y0 = (g.rows - 1) * g.gap_y_mm / 2;
-  const double ux = std::sin(angle), uy = std::cos(angle);
-  const double cx = g.col_of(cell) * g.gap_x_mm - x0;
-  const double cy = g.row_of(cell) * g.gap_y_mm - y0;
-  const double distance = std::fabs(cx * uy - cy * ux);
+  const double distance = tool_axis(o_).distance_mm(g.col_of(cell) * g.gap_x_mm, g.row_of(cell) * g.gap_y_mm);
   // Linear ramp while the tool's edge crosses the cell's active disc.
   const double half = o_.tool_width_mm / 2;
   return std::clamp((half + o_.cell_radius_mm - distance) / (2 * o_.cell_radius_mm), 0.0, 1.0);
+}
+
+bool GripTrace::closed_at(std::uint64_t index) const {
+  return static_cast<double>(index) / o_.rate_hz >= o_.open_seconds;
 }
 
 bool GripTrace::next(SynthFrame& out) {
   if (index_ >= frames_) return false;
   const std::uint64_t i = index_++;
   out.timestamp_ns = jittered_time(o_.start_ns, i, o_.rate_hz, o_.jitter_us, rng_);
-  const double t = static_cast<double>(i) / o_.rate_hz;
-  const bool closed = t >= o_.open_seconds;
+  const bool closed = closed_at(i);
 
   CoordinateMetadata& m = out.m;
   m = CoordinateMetadata{};

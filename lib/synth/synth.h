@@ -106,6 +106,15 @@ struct GripTraceOptions {
   std::uint64_t start_ns = kSynthEpochNs;
 };
 
+// The tool's axis in the array frame (mm; x along increasing column, y along increasing
+// row): through (x, y) along the unit vector (ux, uy). Evaluations measure a correction
+// against it, so it is the same line the contact model presses onto the cells.
+struct ToolAxis {
+  double x = 0, y = 0, ux = 0, uy = 1;
+  double distance_mm(double px, double py) const;
+};
+ToolAxis tool_axis(const GripTraceOptions& options);
+
 class GripTrace {
  public:
   explicit GripTrace(const GripTraceOptions& options);
@@ -113,6 +122,8 @@ class GripTrace {
   std::uint64_t frame_count() const { return frames_; }
   // Fraction (0..1) of cell `i`'s active area the tool covers once the gripper is closed.
   double coverage(unsigned cell) const;
+  // Whether frame `index` (0-based) is taken with the gripper closed on the tool.
+  bool closed_at(std::uint64_t index) const;
 
  private:
   GripTraceOptions o_;

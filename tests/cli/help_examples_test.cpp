@@ -53,7 +53,7 @@ TEST(HelpExamples, EveryExampleRunsFromACheckout) {
 
   const std::vector<std::vector<std::string>> in_order = {
       {"gen-table"}, {"calibrate"}, {"calibrate", "fsr"}, {"calibrate", "scale"}, {"synth"}, {"synth", "operator"},
-      {"calibrate", "tremor"}, {"synth", "grip"}, {"simulate"}, {"analyze"}, {"render"}, {"deploy"}, {"task"},
+      {"calibrate", "tremor"}, {"evaluate"}, {"evaluate", "pose"}, {"synth", "grip"}, {"simulate"}, {"analyze"}, {"render"}, {"deploy"}, {"task"},
       {"replay"}};
   for (const auto& command : in_order) {
     const std::string example = example_of(command);
