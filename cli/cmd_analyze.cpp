@@ -14,6 +14,7 @@
 #include "path_roles.h"
 #include "commands.h"
 #include "error.h"
+#include "json_input.h"
 #include "pcap_io.h"
 
 namespace edgep4::cli {
@@ -55,10 +56,8 @@ int run_analyze(const AnalyzeOptions& o) {
   if (!o.before.empty() && o.captures.size() != 1)
     throw InputError(fmt::format("--before {}: pairs with exactly one CAPTURE (the capture after suppression), got {}",
                                  o.before, o.captures.size()));
-  const bool stdout_taken = o.json == "-" || o.csv == "-" || o.html == "-";
-  if ((o.json == "-") + (o.csv == "-") + (o.html == "-") > 1)
-    throw InputError("only one of --json, --csv and --html can write to stdout ('-')");
-
+  auto to_stdout = [](const std::string& p) { return p == "-" || p == "/dev/stdout"; };
+  const bool stdout_taken = to_stdout(o.json) || to_stdout(o.csv) || to_stdout(o.html);
   PathRoles roles;
   roles.input(o.config, "--config").input(o.before, "--before");
   for (const auto& c : o.captures) roles.input(c, "CAPTURE");
@@ -66,7 +65,8 @@ int run_analyze(const AnalyzeOptions& o) {
   roles.check();
 
   // Open everything first: a missing or damaged file, or an output that cannot be created,
-  // is reported before any work is done, and nothing is replaced until every output is whole.
+  // is reported before any work is done; then every output is written and synced before
+  // any replaces its old file (commit_together).
   std::vector<std::unique_ptr<PcapReader>> readers;
   for (const auto& c : o.captures) readers.push_back(std::make_unique<PcapReader>(c));
   std::unique_ptr<PcapReader> before;
@@ -94,11 +94,11 @@ int run_analyze(const AnalyzeOptions& o) {
 
   if (report.decoded_frames == 0)
     std::cerr << "edgep4: warning: no EdgeP4 frames matched in any capture; the report is empty\n";
-  if (json) json->write(analysis_to_json(report).dump(2) + "\n");
+  if (json) json->write(json_text(analysis_to_json(report)));
   if (html) html->write(render_analysis_html(report));
-  if (csv) csv->commit();
-  if (json) json->commit();
-  if (html) html->commit();
+  commit_together({csv ? &csv->file() : nullptr, json ? &*json : nullptr, html ? &*html : nullptr});
+  // The text report is the main output when no other takes stdout: a failed write is an
+  // error, not a lost report (run_guarded checks the flush).
   if (!stdout_taken) std::cout << render_analysis_text(report);
   return 0;
 }

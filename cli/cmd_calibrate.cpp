@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "option_checks.h"
 #include "error.h"
+#include "json_input.h"
 #include "fsr_calibration.h"
 #include "geometry.h"
 #include "geometry_update.h"
@@ -39,8 +40,8 @@ class JsonOutput {
   JsonOutput(const std::optional<fs::path>& path, const nlohmann::ordered_json& content) {
     if (!path) return;
     file_.emplace(*path, "--json");
-    if (*path != "-") file_->write(content.dump(2) + "\n");
-    else text_ = content.dump(2) + "\n";  // stdout is written only once everything else succeeded
+    if (*path != "-") file_->write(json_text(content));
+    else text_ = json_text(content);  // stdout is written only once everything else succeeded
   }
   void commit() {
     if (!file_) return;

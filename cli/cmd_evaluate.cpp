@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "error.h"
 #include "option_checks.h"
+#include "json_input.h"
 #include "output_file.h"
 #include "path_roles.h"
 #include "pose_report.h"
@@ -69,11 +70,10 @@ int run_evaluate_pose(const EvaluatePoseOptions& o) {
   if (!o.html.empty()) html.emplace(o.html, "--html");
   const PoseSweep sweep = run_pose_sweep(config, binding, sweep_options);
   const PoseSweepSummary summary = summarize_pose_sweep(sweep);
-  if (json) json->write(pose_sweep_to_json(sweep, summary).dump(2) + "\n");
+  if (json) json->write(json_text(pose_sweep_to_json(sweep, summary)));
   if (csv) csv->write(pose_sweep_to_csv(sweep));
   if (html) html->write(render_pose_sweep_html(sweep, summary));
-  for (auto* out : {&json, &csv, &html})
-    if (*out) (*out)->commit();
+  commit_together({json ? &*json : nullptr, csv ? &*csv : nullptr, html ? &*html : nullptr});
   if (o.json != "-" && o.csv != "-" && o.html != "-") std::cout << render_pose_sweep_text(sweep, summary);
   return 0;
 }

@@ -29,6 +29,8 @@ void add_render(CLI::App& app, Runner& run) {
   cmd->callback([opt, &run] {
     run = [opt] {
       if (!opt->export_dir.empty()) {
+        if (!opt->tasks.empty() || !opt->target.empty() || !opt->out.empty() || !opt->templates.empty())
+          throw InputError("option --export-templates writes the templates and nothing else: give it alone");
         export_templates(opt->export_dir);
         std::cout << fmt::format("edgep4 render: templates written to {}\n", opt->export_dir);
         return 0;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "option_checks.h"
 #include "error.h"
 #include "path_roles.h"
 #include "simulate.h"
@@ -33,13 +34,17 @@ void add_simulate(CLI::App& app, Runner& run) {
                   "output directory: port-<n>.pcap, decisions.csv, summary.json (new, empty, or an earlier "
                   "simulate output)");
   cmd->add_flag("--bench", o->bench, "measure the model's packets per second over the inputs (writes nothing)");
-  cmd->add_option("--bench-seconds", o->bench_seconds, "minimum duration of --bench")->capture_default_str();
+  cmd->add_option("--bench-seconds", o->bench_seconds, "minimum duration of --bench")
+      ->check(number_in(0.001, 3600, "0.001 .. 3600"))
+      ->capture_default_str();
   set_example(cmd, "edgep4 simulate --tasks examples/tasks-operator.json --in hold.pcap -o sim-operator");
   cmd->callback([o, &run] {
     run = [o] {
       const TaskConfig config = load_tasks(o->tasks);
       std::vector<SimulationInput> inputs;
       for (const auto& spec : o->inputs) inputs.push_back(parse_input_spec(spec, config));
+      if (o->bench && !o->out.empty())
+        throw InputError("options --bench and --out exclude each other: --bench writes nothing");
       if (o->bench) {
         const BenchResult b = benchmark_model(config, inputs, o->bench_seconds);
         std::cout << fmt::format("bench: {} frames ({} passes) in {:.3f} s: {:.0f} frames/s ({:.1f} ns/frame)\n",

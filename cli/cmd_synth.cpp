@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "option_checks.h"
+#include "path_roles.h"
 #include "error.h"
 #include "geometry.h"
 #include "synth.h"
@@ -33,12 +34,14 @@ struct Common {
 void add_common(CLI::App* cmd, Common& c) {
   cmd->add_option("-o,--out", c.output, "output capture (pcap, nanosecond timestamps)")->required();
   cmd->add_option("--csv", c.csv, "also write the frames as CSV");
-  cmd->add_option("--seed", c.seed, "random seed: same seed, byte-identical output")->capture_default_str();
+  cmd->add_option("--seed", c.seed, "random seed: same seed, byte-identical output")
+      ->check(unsigned_integer())
+      ->capture_default_str();
   cmd->add_option("--seconds", c.seconds, "trace duration (default: the task's)")->check(positive_number());
   cmd->add_option("--rate", c.rate, "frames per second (default 1000)")->check(positive_number());
   cmd->add_option("--tid", c.tid, "task id written into TID (0..16383)")->check(CLI::Range(0, 0x3FFF));
   cmd->add_option("--jitter-us", c.jitter_us, "sender timing jitter, sigma in microseconds")
-      ->check(non_negative_number());
+      ->check(number_in(0, 1e6, "0 .. 1e6"));
   cmd->add_option("--vlan", c.vlan, "802.1Q VLAN id (0..4094), or 'none' for untagged frames")->capture_default_str();
   cmd->add_option("--pcp", c.pcp, "802.1Q priority (0..7)")->check(CLI::Range(0, 7))->capture_default_str();
 }
@@ -169,6 +172,11 @@ void add_grip(CLI::App* synth, Runner& run) {
   set_example(cmd, "edgep4 synth grip --case tilted --angle 30 -o grip.pcap");
   cmd->callback([o, &run] {
     run = [o] {
+      PathRoles()
+          .input(o->geometry, "--geometry")
+          .output_file(o->common.output, "-o")
+          .output_file(o->common.csv, "--csv")
+          .check();
       GripTraceOptions g;
       if (!o->geometry.empty()) g.geometry = load_geometry(o->geometry);
       g.grip_case = *grip_case_from_name(o->grip_case);

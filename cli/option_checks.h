@@ -14,5 +14,6 @@ CLI::Validator number_in(double min, double max, const std::string& what);
 CLI::Validator positive_number();      // finite, > 0
 CLI::Validator non_negative_number();  // finite, >= 0
 CLI::Validator finite_number();
+CLI::Validator unsigned_integer();  // digits only, fits 64 bits
 
 }  // namespace edgep4::cli

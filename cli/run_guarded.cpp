@@ -10,7 +10,11 @@ void set_example(CLI::App* cmd, const std::string& example) { cmd->footer("\nExa
 int run_guarded(const Runner& run) {
   if (!run) return 2;
   try {
-    return run();
+    const int code = run();
+    // Reports on stdout are outputs too: to a full disk or a closed pipe, they failed.
+    std::cout.flush();
+    if (!std::cout) throw RuntimeError("cannot write to standard output");
+    return code;
   } catch (const InputError& e) {
     std::cerr << "edgep4: " << e.what() << "\n";
     return 2;

@@ -73,9 +73,11 @@ std::optional<std::string> nearest(const std::string& word, const std::vector<st
 
 std::optional<std::string> unknown_word(const CLI::App& app, const std::vector<std::string>& args) {
   const CLI::App* command = &app;
+  bool asks_for_help = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& token = args[i];
     if (token == "--") return std::nullopt;  // the rest is positional
+    if (token == "-h" || token == "--help" || token == "--version") asks_for_help = true;
     const bool option_like = token.size() > 1 && token[0] == '-' && !looks_like_number(token);
     if (option_like) {
       const bool long_form = token.rfind("--", 0) == 0;
@@ -111,6 +113,13 @@ std::optional<std::string> unknown_word(const CLI::App& app, const std::vector<s
       return fmt::format("{}: unknown command '{}'{}; commands: {}", command_path(*command), token,
                          did_you_mean(token, names), list);
     }
+  }
+  // "edgep4 synth" alone: CLI11 would say "A subcommand is required" and not which.
+  if (!asks_for_help && command->get_require_subcommand_min() > 0) {
+    std::string list;
+    for (const CLI::App* s : subcommands_of(*command)) list += (list.empty() ? "" : ", ") + s->get_name();
+    return fmt::format("{}: a command is required: {} (see {} --help)", command_path(*command), list,
+                       command_path(*command));
   }
   return std::nullopt;
 }

@@ -2,7 +2,7 @@
 # the stages listed in its target_link_libraries, and only their include directories are on
 # its include path, so an #include against the direction below fails the build.
 #
-#   base      errors, bytes, JSON/CSV input, atomic output, processes, hashing, plotting
+#   base      errors, bytes, JSON/CSV input, output layer, processes, hashing, plotting
 #   wire      EdgeP4's frame layout and everything that reads or writes frames     -> base
 #   table     FSR geometry and the pose-correction table (Algorithm 1)              -> wire base
 #   model     tasks files and the bit-exact data-plane model, simulate              -> table wire base

@@ -69,6 +69,8 @@ void FrameCsvWriter::write(const FrameRecord& r) {
   ++rows_;
 }
 
+OutputFile& FrameCsvWriter::file() { return *impl_->out; }
+
 void FrameCsvWriter::commit() { impl_->out->commit(); }
 
 }  // namespace edgep4

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "output_file.h"
 #include "report.h"
 #include "analyzer.h"
 
@@ -32,6 +33,7 @@ class FrameCsvWriter {
   explicit FrameCsvWriter(const std::filesystem::path& file, const std::string& option = "--csv");
   ~FrameCsvWriter();
   void write(const FrameRecord& record);
+  OutputFile& file();  // to prepare() it together with other outputs
   void commit();
   std::uint64_t rows() const { return rows_; }
   static const char* header();

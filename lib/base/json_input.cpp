@@ -232,6 +232,9 @@ std::string offending_token(const std::string& what) {
 }  // namespace
 
 nlohmann::json parse_json_strictly(const std::string& text, const std::string& name) {
+  // nlohmann stops at a NUL byte and ignores what follows; a file is JSON or it is not.
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(fmt::format("{}:{}: invalid JSON (a NUL byte)", name, line_and_column(text, nul + 1)));
   StrictJsonChecker checker(name, text);
   try {
     return nlohmann::json::parse(

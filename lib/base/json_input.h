@@ -79,6 +79,14 @@ inline constexpr int kMaxJsonDepth = 64;
 // field path and the value. Every JSON file EdgeP4 reads from a user goes through this.
 nlohmann::json parse_json_strictly(const std::string& text, const std::string& name);
 
+// Indented JSON text with a final newline. File names on Linux are bytes and JSON is UTF-8:
+// a name that is not valid UTF-8 is written with U+FFFD in place of the bad bytes instead of
+// failing the whole output.
+template <class Json>
+std::string json_text(const Json& json) {
+  return json.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
+}
+
 // Reads a whole file (regular file or pipe, at most 512 MiB); missing, unreadable or
 // device paths are InputErrors naming the path.
 std::string read_text_file(const std::filesystem::path& file);

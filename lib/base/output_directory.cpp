@@ -7,12 +7,15 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <fstream>
 #include <cerrno>
 #include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "error.h"
 #include "json_input.h"
+#include "sha256.h"
 #include "output_file.h"
 #include "output_target.h"
 
@@ -40,6 +43,20 @@ std::string first_few(const std::vector<std::string>& names) {
   return s;
 }
 
+// Hex SHA-256 of a file's bytes: the manifest records it so a file a user edited after EdgeP4
+// wrote it (a customised template, a hand-fixed main.p4) is not deleted as "EdgeP4's".
+std::string file_digest(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw RuntimeError(fmt::format("{}: cannot read", file.string()));
+  Sha256 hash;
+  std::array<char, 1 << 16> chunk{};
+  while (in.read(chunk.data(), chunk.size()) || in.gcount() > 0)
+    hash.update(std::string_view(chunk.data(), static_cast<std::size_t>(in.gcount())));
+  std::string hex;
+  for (std::uint8_t b : hash.finish()) hex += fmt::format("{:02x}", b);
+  return hex;
+}
+
 bool valid_file_name(const std::string& name) {
   return !name.empty() && name != "." && name != ".." && name.find('/') == std::string::npos;
 }
@@ -50,7 +67,7 @@ bool exchange_paths(const fs::path& a, const fs::path& b) {
 #ifdef RENAME_EXCHANGE
   if (::renameat2(AT_FDCWD, a.c_str(), AT_FDCWD, b.c_str(), RENAME_EXCHANGE) == 0) return true;
   if (errno != EINVAL && errno != ENOSYS && errno != ENOTSUP)
-    throw RuntimeError(fmt::format("{}: cannot swap in the new output: {}", b.string(), std::strerror(errno)));
+    throw RuntimeError(fmt::format("cannot swap in the new output: {}", std::strerror(errno)));
 #endif
   return false;
 }
@@ -80,11 +97,20 @@ std::optional<std::vector<std::string>> earlier_output_files(const fs::path& dir
     return refuse(fmt::format("it holds an earlier 'edgep4 {}' output, not 'edgep4 {}'",
                               manifest["command"].get<std::string>(), command));
   std::vector<std::string> listed;
+  std::vector<std::string> edited;
   for (const auto& f : manifest["files"]) {
-    if (!f.is_string() || !valid_file_name(f.get<std::string>()))
+    if (!f.is_object() || !f.contains("name") || !f["name"].is_string() || !valid_file_name(f["name"]) ||
+        !f.contains("sha256") || !f["sha256"].is_string())
       return refuse(fmt::format("its {} is not EdgeP4's", OutputDirectory::kManifest));
-    listed.push_back(f.get<std::string>());
+    const std::string name = f["name"];
+    listed.push_back(name);
+    std::error_code ec;
+    if (fs::is_regular_file(fs::symlink_status(dir / name, ec)) && file_digest(dir / name) != f["sha256"])
+      edited.push_back(name);
   }
+  if (!edited.empty())
+    return refuse(fmt::format("it is an earlier 'edgep4 {}' output, but {} changed since EdgeP4 wrote it", command,
+                              first_few(edited)));
   std::vector<std::string> foreign;
   for (const auto& name : present)
     if (name != OutputDirectory::kManifest && std::find(listed.begin(), listed.end(), name) == listed.end())
@@ -100,19 +126,32 @@ std::optional<std::vector<std::string>> earlier_output_files(const fs::path& dir
 }
 
 OutputDirectory::OutputDirectory(const fs::path& path, std::string command, std::string option)
-    : requested_(path), final_(path), command_(std::move(command)), option_(std::move(option)) {
+    : requested_(path), command_(std::move(command)), option_(std::move(option)) {
   const std::string origin = output_origin(path, option_);
   if (path.empty() || path == "-") throw InputError(fmt::format("{}expected a directory", origin));
+  // "out/", "./out" and a link to a directory all name one place; the staging directory
+  // goes beside that place, never inside it.
+  std::error_code ec;
+  final_ = fs::weakly_canonical(fs::absolute(path), ec);
+  if (ec || final_.filename().empty()) final_ = fs::absolute(path).lexically_normal();
+  if (!final_.has_filename()) final_ = final_.parent_path();
+  const fs::path cwd = fs::current_path(ec);
+  if (!ec && (cwd == final_ || fs::relative(cwd, final_, ec).native().rfind("..", 0) != 0))
+    throw InputError(fmt::format("{}is the current directory or one of its parents: an output directory is "
+                                 "replaced as a whole; give a directory below it",
+                                 origin));
   struct stat link {};
   if (::lstat(path.c_str(), &link) == 0) {
     struct stat st = link;
-    if (S_ISLNK(link.st_mode)) {
-      if (::stat(path.c_str(), &st) != 0)
-        throw InputError(fmt::format("{}is a symbolic link to {}, which does not exist", origin,
-                                     fs::read_symlink(path).string()));
-      final_ = fs::canonical(path);
-    }
+    if (S_ISLNK(link.st_mode) && ::stat(path.c_str(), &st) != 0)
+      throw InputError(fmt::format("{}is a symbolic link to {}, which does not exist", origin,
+                                   fs::read_symlink(path).string()));
     if (!S_ISDIR(st.st_mode)) throw InputError(fmt::format("{}exists and is not a directory", origin));
+    struct stat parent {};
+    if (::stat(final_.parent_path().c_str(), &parent) == 0 && parent.st_dev != st.st_dev)
+      throw InputError(fmt::format("{}is a mount point: EdgeP4 swaps an output directory as a whole, which a mount "
+                                   "point cannot be; give a directory inside it",
+                                   origin));
     std::string why;
     const auto previous = earlier_output_files(final_, command_, &why);
     if (!previous)
@@ -144,7 +183,7 @@ std::unique_ptr<OutputFile> OutputDirectory::create(const std::string& name) {
   if (!valid_file_name(name) || name == kManifest) throw std::logic_error("OutputDirectory: bad file name " + name);
   if (!files_.insert(name).second) throw std::logic_error("OutputDirectory: file created twice: " + name);
   file_cleanups_.push_back(std::make_unique<InterruptCleanup>(staged_ / name, InterruptCleanup::Kind::file));
-  return std::make_unique<OutputFile>(staged_ / name);
+  return std::make_unique<OutputFile>(staged_ / name, "", requested_ / name);
 }
 
 void OutputDirectory::write_file(const std::string& name, std::string_view content) {
@@ -158,9 +197,13 @@ void OutputDirectory::commit() {
   nlohmann::ordered_json manifest;
   manifest["schema"] = kManifestSchema;
   manifest["command"] = command_;
-  manifest["files"] = std::vector<std::string>(files_.begin(), files_.end());
+  // What is there, not what was asked for: a file whose writer was dropped uncommitted is
+  // not listed, and nothing in the directory escapes the list.
+  nlohmann::ordered_json files = nlohmann::ordered_json::array();
+  for (const auto& name : entries_of(staged_)) files.push_back({{"name", name}, {"sha256", file_digest(staged_ / name)}});
+  manifest["files"] = files;
   file_cleanups_.push_back(std::make_unique<InterruptCleanup>(staged_ / kManifest, InterruptCleanup::Kind::file));
-  write_output_file(staged_ / kManifest, manifest.dump(2) + "\n");
+  write_output_file(staged_ / kManifest, json_text(manifest));
   sync_directory(staged_);
 
   const std::string origin = output_origin(requested_, option_);
@@ -175,7 +218,13 @@ void OutputDirectory::commit() {
     if (!previous) throw InputError(fmt::format("{}changed while EdgeP4 ran: {}; nothing was replaced", origin, why));
     previous_files_ = *previous;
     fs::path old = staged_;
-    if (!exchange_paths(staged_, final_)) {
+    bool exchanged = false;
+    try {
+      exchanged = exchange_paths(staged_, final_);
+    } catch (const RuntimeError& e) {
+      throw RuntimeError(origin + e.what());
+    }
+    if (!exchanged) {
       old = staging_name(final_);
       if (::rename(final_.c_str(), old.c_str()) != 0)
         throw RuntimeError(fmt::format("{}cannot move the earlier output aside: {}", origin, std::strerror(errno)));

@@ -26,8 +26,10 @@ fs::path parent_of(const fs::path& p) {
 
 fs::path staging_name(const fs::path& final_path) {
   static std::atomic<unsigned> counter{0};
-  return parent_of(final_path) /
-         fmt::format(".{}.edgep4-tmp-{}-{}", final_path.filename().string(), ::getpid(), counter++);
+  // A name may use all 255 bytes a directory entry allows; the staging name keeps a prefix
+  // of it so the suffix still fits.
+  const std::string name = final_path.filename().string().substr(0, 200);
+  return parent_of(final_path) / fmt::format(".{}.edgep4-tmp-{}-{}", name, ::getpid(), counter++);
 }
 
 void sync_directory(const fs::path& dir) {
@@ -40,15 +42,17 @@ void sync_directory(const fs::path& dir) {
     throw RuntimeError(fmt::format("{}: cannot sync directory: {}", dir.string(), std::strerror(error)));
 }
 
-OutputFile::OutputFile(const fs::path& path, std::string option)
+OutputFile::OutputFile(const fs::path& path, std::string option, const std::optional<fs::path>& shown_as)
     : target_(resolve_output_target(path, option)), option_(std::move(option)) {
+  if (shown_as) target_.requested = *shown_as;
   switch (target_.mode) {
     case OutputMode::standard_output:
       fd_ = STDOUT_FILENO;
       break;
     case OutputMode::write_through:
       // No O_CREAT and no O_TRUNC: a FIFO or device is written to, never made or emptied.
-      fd_ = ::open(target_.resolved.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
+      fd_ = target_.descriptor ? ::fcntl(*target_.descriptor, F_DUPFD_CLOEXEC, 3)
+                               : ::open(target_.resolved.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
       if (fd_ < 0) fail("cannot open", errno);
       break;
     case OutputMode::replace_file: {
@@ -75,7 +79,7 @@ void OutputFile::fail(const std::string& what, int error) const {
 }
 
 void OutputFile::write(std::string_view bytes) {
-  if (committed_) throw std::logic_error("OutputFile::write after commit");
+  if (prepared_) throw std::logic_error("OutputFile::write after prepare");
   if (buffer_.size() + bytes.size() > kBufferBytes) flush();
   if (bytes.size() >= kBufferBytes) {
     buffer_.assign(bytes);
@@ -99,13 +103,11 @@ void OutputFile::flush() {
   buffer_.clear();
 }
 
-void OutputFile::commit() {
-  if (committed_) return;
+void OutputFile::prepare() {
+  if (prepared_) return;
   flush();
-  if (target_.mode == OutputMode::standard_output) {
-    committed_ = true;
-    return;
-  }
+  prepared_ = true;
+  if (target_.mode == OutputMode::standard_output) return;
   // Devices and pipes cannot be synced (EINVAL); a regular file that cannot is an error,
   // because rename-before-data-on-disk is how a power cut leaves an empty file.
   if (::fsync(fd_) != 0 && !(target_.mode == OutputMode::write_through && (errno == EINVAL || errno == EROFS)))
@@ -113,6 +115,11 @@ void OutputFile::commit() {
   const int fd = fd_;
   fd_ = -1;
   if (::close(fd) != 0) fail("close failed", errno);
+}
+
+void OutputFile::commit() {
+  if (committed_) return;
+  prepare();
   if (target_.mode == OutputMode::replace_file) {
     if (::rename(staged_.c_str(), target_.resolved.c_str()) != 0) fail("cannot move the output into place", errno);
     committed_ = true;
@@ -121,6 +128,13 @@ void OutputFile::commit() {
     return;
   }
   committed_ = true;
+}
+
+void commit_together(std::initializer_list<OutputFile*> files) {
+  for (OutputFile* f : files)
+    if (f) f->prepare();
+  for (OutputFile* f : files)
+    if (f) f->commit();
 }
 
 void write_output_file(const fs::path& path, std::string_view content, const std::string& option) {

@@ -7,6 +7,7 @@
 // untouched, and the staged file is removed on an exception or an interrupt.
 #include <cstdint>
 #include <filesystem>
+#include <initializer_list>
 #include <memory>
 #include <optional>
 #include <span>
@@ -21,7 +22,10 @@ namespace edgep4 {
 class OutputFile {
  public:
   // `option` names the flag in messages ("-o", "--csv"); empty for files the tool names.
-  explicit OutputFile(const std::filesystem::path& path, std::string option = "");
+  // `shown_as` replaces `path` in messages (a file staged inside an output directory is
+  // reported under the name it will have, not the hidden staging name).
+  explicit OutputFile(const std::filesystem::path& path, std::string option = "",
+                      const std::optional<std::filesystem::path>& shown_as = std::nullopt);
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;
   ~OutputFile();  // without commit(): the staged file is removed, the target untouched
@@ -30,7 +34,11 @@ class OutputFile {
   void write(std::span<const std::uint8_t> bytes) {
     write(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
   }
-  void commit();
+  // Everything that can fail for lack of space or a broken device: the last bytes, fsync,
+  // close. A command with several outputs prepares all of them before it commits any, so
+  // a full disk leaves every old file in place, not some replaced and some not.
+  void prepare();
+  void commit();  // prepare() if not done, then the rename
 
   const std::filesystem::path& path() const { return target_.requested; }
   std::uint64_t bytes_written() const { return written_; }
@@ -46,8 +54,12 @@ class OutputFile {
   int fd_ = -1;
   std::string buffer_;
   std::uint64_t written_ = 0;
+  bool prepared_ = false;
   bool committed_ = false;
 };
+
+// Prepares every file, then commits them in order.
+void commit_together(std::initializer_list<OutputFile*> files);
 
 // The whole of `content` to `path` ("-" is standard output).
 void write_output_file(const std::filesystem::path& path, std::string_view content, const std::string& option = "");

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -25,9 +26,19 @@ const char* refused_kind(mode_t m) {
   return "is not a regular file, FIFO or character device";
 }
 
-bool is_descriptor_path(const fs::path& p) {
+// The descriptor /dev/stdout, /dev/stderr, /dev/fd/N or /proc/self/fd/N names, if any.
+std::optional<int> named_descriptor(const fs::path& p) {
   const std::string s = fs::absolute(p).lexically_normal().string();
-  return s == "/dev/stdout" || s == "/dev/stderr" || s.rfind("/dev/fd/", 0) == 0 || s.rfind("/proc/self/fd/", 0) == 0;
+  if (s == "/dev/stdin") return 0;
+  if (s == "/dev/stdout") return 1;
+  if (s == "/dev/stderr") return 2;
+  for (const std::string prefix : {"/dev/fd/", "/proc/self/fd/"}) {
+    if (s.rfind(prefix, 0) != 0) continue;
+    const std::string n = s.substr(prefix.size());
+    if (n.empty() || n.size() > 9 || n.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+    return std::stoi(n);
+  }
+  return std::nullopt;
 }
 
 void check_parent_directory(const fs::path& file, const std::string& origin) {
@@ -46,8 +57,13 @@ OutputTarget resolve_output_target(const fs::path& path, const std::string& opti
   t.requested = path;
   t.resolved = path;
   const std::string origin = output_origin(path, option);
-  if (path == "-" || fs::absolute(path).lexically_normal() == "/dev/stdout") {
+  if (path == "-" || named_descriptor(path) == 1) {
     t.mode = OutputMode::standard_output;
+    return t;
+  }
+  if (const auto fd = named_descriptor(path)) {
+    t.mode = OutputMode::write_through;
+    t.descriptor = *fd;
     return t;
   }
   if (path.empty()) throw InputError(fmt::format("option {}: empty path", option));
@@ -59,18 +75,21 @@ OutputTarget resolve_output_target(const fs::path& path, const std::string& opti
     return t;
   }
   struct stat st = link;
-  if (S_ISLNK(link.st_mode) && ::stat(path.c_str(), &st) != 0)
+  if (S_ISLNK(link.st_mode) && ::stat(path.c_str(), &st) != 0) {
+    if (errno == ELOOP) throw InputError(fmt::format("{}is a loop of symbolic links", origin));
     throw InputError(fmt::format("{}is a symbolic link to {}, which does not exist: EdgeP4 does not create "
                                  "files through dangling links",
                                  origin, fs::read_symlink(path).string()));
-  // /dev/stdout, /dev/fd/N and /proc/self/fd/N name an open descriptor: writing to it is
-  // the point, even when it leads to a regular file (a shell redirection), and open()
-  // follows such links where canonical() cannot (pipe:[1234] is no path).
-  if (S_ISFIFO(st.st_mode) || S_ISCHR(st.st_mode) || is_descriptor_path(path)) {
+  }
+  if (S_ISFIFO(st.st_mode) || S_ISCHR(st.st_mode)) {
     t.mode = OutputMode::write_through;
     return t;
   }
   if (S_ISREG(st.st_mode)) {
+    // Replacing goes by the directory's permission, not the file's: a file the user made
+    // read-only (or may not write) would be replaced all the same, so refuse it here.
+    if (::access(path.c_str(), W_OK) != 0)
+      throw RuntimeError(fmt::format("{}is not writable: {}", origin, std::strerror(errno)));
     if (S_ISLNK(link.st_mode)) {
       std::error_code ec;
       t.resolved = fs::canonical(path, ec);

@@ -37,7 +37,18 @@ bool same_file(const fs::path& a, const fs::path& b) {
 }
 
 PathRoles& PathRoles::add(const fs::path& path, std::string option, Role::Kind kind) {
-  if (!path.empty() && path != "-") roles_.push_back({path, std::move(option), kind});
+  if (path.empty()) return *this;
+  if (path == "-" || path == "/dev/stdout") {
+    // Standard output holds one output; as an input "-" is standard input, no clash.
+    if (kind == Role::file) {
+      if (!stdout_option_.empty())
+        throw InputError(fmt::format("option {} = {}: standard output is already taken by {}", option,
+                                     path.string(), stdout_option_));
+      stdout_option_ = option;
+    }
+    return *this;
+  }
+  roles_.push_back({path, std::move(option), kind});
   return *this;
 }
 

@@ -27,6 +27,7 @@ class PathRoles {
   };
   PathRoles& add(const std::filesystem::path& path, std::string option, Role::Kind kind);
   std::vector<Role> roles_;
+  std::string stdout_option_;  // the output that writes to standard output, if any
 };
 
 // True when `a` and `b` name the same file: the same inode where both exist (so links and

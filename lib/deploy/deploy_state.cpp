@@ -124,7 +124,7 @@ void SwitchState::begin() {
 }
 
 void SwitchState::commit(const DeploymentRecord& record) {
-  write_output_file(pending() / "deployment.json", record.to_json().dump(2) + "\n");
+  write_output_file(pending() / "deployment.json", json_text(record.to_json()));
   std::error_code ec;
   const fs::path previous = dir_ / "previous";
   if (fs::is_directory(current(), ec)) {

@@ -76,7 +76,10 @@ Endpoint parse_endpoint(const std::string& text, std::uint16_t default_port, con
     port_text = text.substr(colon + 1);
   }
   if (host.empty()) return bad("no host");
-  if (text.front() == '[' ? !valid_ipv6(host) : !valid_host_name(host))
+  const bool dotted_numbers = host.find_first_not_of("0123456789.") == std::string::npos;
+  in_addr v4{};
+  if (text.front() == '[' ? !valid_ipv6(host)
+                          : (dotted_numbers ? ::inet_pton(AF_INET, host.c_str(), &v4) != 1 : !valid_host_name(host)))
     return bad(fmt::format("'{}' is not a host name or IP address", host));
   if (port_text.empty())
     return bad(text.back() == ':' ? "no port after ':'" : fmt::format("no port (the default is {})", default_port));
@@ -89,7 +92,9 @@ Endpoint parse_endpoint(const std::string& text, std::uint16_t default_port, con
     } catch (const std::exception&) {
       return bad("port is not a number");
     }
-    if (used != port_text.size()) return bad("port is not a number");
+    if (used != port_text.size() || port_text.find_first_not_of("0123456789") != std::string::npos ||
+        (port_text.size() > 1 && port_text[0] == '0'))
+      return bad("port is not a number");
     if (value == 0 || value > 65535) return bad("port out of range 1..65535");
     e.port = static_cast<std::uint16_t>(value);
   }

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 
+#include "json_input.h"
 #include "output_directory.h"
 #include "output_file.h"
 #include "error.h"
@@ -338,7 +339,7 @@ SimulationStats simulate_to_directory(const TaskConfig& config, const std::vecto
   }
   SimulationStats stats = run_simulation(config, sources, &sink, report);
   sink.commit();
-  dir.write_file("summary.json", simulation_summary_json(config, inputs, stats).dump(2) + "\n");
+  dir.write_file("summary.json", json_text(simulation_summary_json(config, inputs, stats)));
   dir.commit();
   return stats;
 }

@@ -53,7 +53,7 @@ std::string manifest(const RenderRequest& request, const TaskConfig& config, con
   m["inputs"] = inputs;
   m["templates"] = used;
   m["files"] = outputs;
-  return m.dump(2) + "\n";
+  return json_text(m);
 }
 
 }  // namespace

@@ -375,8 +375,7 @@ std::uint64_t write_synth_outputs(SynthSource& source, const FrameAddressing& ad
     }
     ++n;
   }
-  writer.commit();
-  if (csv_out) csv_out->commit();
+  commit_together({&writer.file(), csv_out ? &*csv_out : nullptr});
   return n;
 }
 

@@ -196,6 +196,8 @@ void PcapWriter::write(std::uint64_t timestamp_ns, std::span<const std::uint8_t>
   ++frames_;
 }
 
+OutputFile& PcapWriter::file() { return *impl_->file; }
+
 void PcapWriter::commit() { impl_->file->commit(); }
 
 }  // namespace edgep4

@@ -59,6 +59,7 @@ class PcapWriter {
   explicit PcapWriter(std::unique_ptr<OutputFile> file);
   ~PcapWriter();
   void write(std::uint64_t timestamp_ns, std::span<const std::uint8_t> frame);
+  OutputFile& file();  // to prepare() it together with other outputs
   void commit();
   std::uint64_t frames_written() const { return frames_; }
 

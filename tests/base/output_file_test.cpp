@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -91,10 +93,16 @@ TEST(OutputDirectory, ManifestListsTheFilesAndTheCommand) {
   OutputDirectory out(dir / "o", "render", "--out");
   out.write_file("b.txt", "b");
   out.write_file("a.txt", "a");
+  EXPECT_EQ(out.create("dropped.txt")->path(), dir / "o" / "dropped.txt") << "messages name the final path";
   out.commit();
+  // SHA-256("a") and SHA-256("b") (FIPS 180-4 test values computed with sha256sum); the
+  // writer that was dropped uncommitted left no file and no entry.
   EXPECT_EQ(slurp(dir / "o" / OutputDirectory::kManifest),
-            "{\n  \"schema\": \"edgep4.output/1\",\n  \"command\": \"render\",\n  \"files\": [\n    \"a.txt\",\n"
-            "    \"b.txt\"\n  ]\n}\n");
+            "{\n  \"schema\": \"edgep4.output/1\",\n  \"command\": \"render\",\n  \"files\": [\n    {\n"
+            "      \"name\": \"a.txt\",\n"
+            "      \"sha256\": \"ca978112ca1bbdcafac231b39a23dc4da786eff8147c4e72b9807785afee48bb\"\n    },\n    {\n"
+            "      \"name\": \"b.txt\",\n"
+            "      \"sha256\": \"3e23e8160039594a33894f6564e1b1348bbd7a0088d42c4acb73eeaed59c009d\"\n    }\n  ]\n}\n");
 }
 
 TEST(OutputDirectory, ReplacesOnlyItsOwnEarlierOutput) {
@@ -117,6 +125,55 @@ TEST(OutputDirectory, ReplacesOnlyItsOwnEarlierOutput) {
   EXPECT_THROW(OutputDirectory(dir / "o", "render", "--out"), InputError);
   EXPECT_THROW(OutputDirectory(dir / "o", "simulate", "--out"), InputError);
   EXPECT_EQ(slurp(dir / "o" / "mine.txt"), "user");
+}
+
+TEST(OutputDirectory, AFileChangedSinceItWasWrittenIsNotDeleted) {
+  ScratchDir dir;
+  {
+    OutputDirectory out(dir / "o", "render", "--out");
+    out.write_file("main.p4", "generated");
+    out.commit();
+  }
+  write_text(dir / "o" / "main.p4", "generated, then fixed by hand");
+  EXPECT_THROW(OutputDirectory(dir / "o", "render", "--out"), InputError);
+  EXPECT_EQ(slurp(dir / "o" / "main.p4"), "generated, then fixed by hand");
+}
+
+TEST(OutputDirectory, TrailingSlashAndCurrentDirectory) {
+  ScratchDir dir;
+  {
+    OutputDirectory out(dir.path() / "o" / "", "render", "--out");
+    out.write_file("x", "1");
+    out.commit();
+  }
+  EXPECT_EQ(slurp(dir / "o" / "x"), "1");
+  EXPECT_EQ(entries(dir.path()), 1u) << "staged beside the directory, not inside it";
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir / "o");
+  EXPECT_THROW(OutputDirectory(".", "render", "--out"), InputError);
+  EXPECT_THROW(OutputDirectory("..", "render", "--out"), InputError);
+  fs::current_path(cwd);
+}
+
+TEST(OutputFile, DescriptorPathsWriteToTheDescriptorItself) {
+  ScratchDir dir;
+  write_text(dir / "log", "kept\n");
+  const int fd = ::open((dir / "log").c_str(), O_WRONLY | O_APPEND);
+  ASSERT_GE(fd, 0);
+  write_output_file("/dev/fd/" + std::to_string(fd), "appended\n");
+  ::close(fd);
+  EXPECT_EQ(slurp(dir / "log"), "kept\nappended\n");
+}
+
+TEST(OutputFile, PreparedTogetherNothingIsReplacedWhenOneFails) {
+  ScratchDir dir;
+  write_text(dir / "a", "old a");
+  OutputFile a(dir / "a", "--csv");
+  OutputFile full("/dev/full", "--html");
+  a.write("new a");
+  full.write("x");
+  EXPECT_THROW(commit_together({&a, &full}), RuntimeError);
+  EXPECT_EQ(slurp(dir / "a"), "old a");
 }
 
 TEST(OutputDirectory, UncommittedLeavesTheOldDirectory) {

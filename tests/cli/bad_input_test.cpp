@@ -129,6 +129,29 @@ const BadInput kCases[] = {
     {"synth_two_outputs_one_path", "", "edgep4 synth operator --task hold -o a --csv a", 2, {"option --csv = a"}},
     {"calibrate_json_is_the_geometry", "cp ex/fsr-5x3.json g.json",
      "edgep4 calibrate scale --workspace 215 --update g.json --json g.json", 2, {"option --json = g.json"}},
+    {"synth_grip_output_is_its_geometry", "cp ex/fsr-5x3.json gg.json", "edgep4 synth grip --geometry gg.json -o gg.json",
+     2, {"option -o = gg.json", "the input --geometry"}},
+    {"two_outputs_on_stdout", "", "edgep4 synth operator --task hold -o - --csv -", 2,
+     {"option --csv = -: standard output is already taken by -o"}},
+    {"render_into_the_current_directory", "mkdir here", "cd here && edgep4 render --tasks ../ex/tasks-robot.json --target bmv2 -o .", 2,
+     {"is the current directory"}},
+    {"render_over_an_edited_earlier_output",
+     "edgep4 render --tasks ex/tasks-robot.json --target bmv2 -o r >/dev/null && echo '// mine' >> r/main.p4",
+     "edgep4 render --tasks ex/tasks-robot.json --target bmv2 -o r", 2, {"main.p4 changed since EdgeP4 wrote it"}},
+    {"analyze_outputs_replaced_together_or_not_at_all", "echo OLDJSON > r.json && echo OLDCSV > k.csv",
+     "edgep4 analyze in.pcap --quiet --json r.json --csv k.csv --html /dev/full", 1, {"option --html = /dev/full"}},
+    {"analyze_report_to_a_full_stdout", "", "edgep4 analyze in.pcap --quiet > /dev/full", 1,
+     {"cannot write to standard output"}},
+    {"simulate_bench_seconds_nan", "", "edgep4 simulate --tasks ex/tasks-operator.json --in in.pcap --bench --bench-seconds nan", 2,
+     {"--bench-seconds", "nan"}},
+    {"synth_negative_seed", "", "edgep4 synth grip --seed -1 -o t.pcap", 2, {"--seed", "'-1' is not a whole number"}},
+    {"json_with_nul_byte", "cp ex/fsr-5x3.json nul.json && printf '\\000junk' >> nul.json",
+     "edgep4 gen-table --geometry nul.json", 2, {"nul.json:", "NUL byte"}},
+    {"command_group_without_command", "", "edgep4 synth", 2, {"a command is required: operator, grip"}},
+    {"rte_port_with_sign", "edgep4 render --tasks ex/tasks-robot.json --target agilio -o r >/dev/null",
+     "edgep4 deploy --target agilio --dir r --rte 10.0.0.12:+5 --dry-run", 2, {"port is not a number"}},
+    {"rte_numeric_host_not_an_address", "edgep4 render --tasks ex/tasks-robot.json --target agilio -o r >/dev/null",
+     "edgep4 deploy --target agilio --dir r --rte 999.999.999.999:1 --dry-run", 2, {"not a host name or IP address"}},
     // Inputs: every numeric option range-checked, NaN and infinities refused.
     {"synth_zero_seconds", "", "edgep4 synth operator --task hold --seconds 0 -o t.pcap", 2, {"--seconds", "0 is out of range"}},
     {"synth_negative_seconds", "", "edgep4 synth operator --task hold --seconds -1 -o t.pcap", 2, {"--seconds", "-1"}},
@@ -214,6 +237,24 @@ TEST(OutputTargets, CharacterDeviceIsWrittenThroughNotReplaced) {
   struct stat st {};
   ASSERT_EQ(::lstat((dir / "null").c_str(), &st), 0);
   EXPECT_TRUE(S_ISCHR(st.st_mode));
+}
+
+TEST(OutputTargets, StderrRedirectionIsAppendedToNotOverwritten) {
+  ScratchDir dir;
+  write_text(dir / "log.txt", "earlier log line\n");
+  const auto r = run_shell(in_dir(dir.path(), "edgep4 gen-table --geometry " +
+                                                  shell_quote(source_path("examples/fsr-5x3.json").string()) +
+                                                  " -o /dev/stderr 2>>log.txt"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(slurp(dir / "log.txt").rfind("earlier log line\n", 0), 0u);
+}
+
+TEST(OutputTargets, FileNamesThatAreNotUtf8StillGetAJsonReport) {
+  ScratchDir dir;
+  const auto r = run_shell(in_dir(dir.path(), "edgep4 synth operator --task hold --seconds 0.2 -o \"$(printf 'bad\\377').pcap\" && "
+                                              "edgep4 analyze --quiet --json r.json \"$(printf 'bad\\377').pcap\""));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(slurp(dir / "r.json").find("bad\xEF\xBF\xBD.pcap"), std::string::npos) << "U+FFFD for the bad byte";
 }
 
 TEST(OutputTargets, ReplacedFileKeepsItsPermissions) {
