@@ -65,7 +65,7 @@ std::string in_dir(const fs::path& dir, const std::string& command) {
 // A script's background jobs start with SIGINT ignored; `env --default-signal` undoes that,
 // as an interactive shell's job control would.
 std::string interrupt_when_staged(const std::string& command, const std::string& signal) {
-  return "env --default-signal=INT,TERM " + command + " & pid=$!; "
+  return "env --default-signal=INT,TERM " + command + " </dev/null >/dev/null 2>&1 & pid=$!; "
          "for i in $(seq 400); do ls -aR | grep -q edgep4-tmp && break; sleep 0.025; done; sleep 0.2; "
          "kill -" + signal + " $pid; "
          "for i in $(seq 400); do kill -0 $pid 2>/dev/null || break; sleep 0.025; done; kill -KILL $pid 2>/dev/null; "
@@ -302,16 +302,21 @@ TEST(Interrupts, SigintDuringSynthLeavesNoTemporaries) {
 
 TEST(Interrupts, SigtermDuringSimulateLeavesNoTemporaries) {
   ScratchDir dir;
-  // The input is a FIFO whose writer stalls after the capture, so simulate is still running
-  // (its output directory staged) when the signal comes, however fast the machine.
+  // The input is a FIFO fed by `tail -f`, which stalls after the capture, so simulate is still
+  // running (its output directory staged) when the signal comes, however fast the machine.
+  // tail ends with simulate (--pid); every background job has its own stdio, so nothing
+  // outlives the test holding the test's output open.
   const auto r = run_shell(in_dir(
-      dir.path(), "edgep4 synth operator --task hold --seconds 2 -o in.pcap 2>/dev/null && mkfifo feed && "
-                  "{ (cat in.pcap; exec sleep 20) > feed & writer=$!; } && " +
-                      interrupt_when_staged("\"$EDGEP4\" simulate --tasks " +
-                                                shell_quote(source_path("examples/tasks-operator.json").string()) +
-                                                " --in feed -o s >/dev/null 2>&1",
-                                            "TERM") +
-                      "; kill $writer 2>/dev/null; true"));
+      dir.path(),
+      "edgep4 synth operator --task hold --seconds 2 -o in.pcap 2>/dev/null && mkfifo feed && "
+      "{ env --default-signal=INT,TERM \"$EDGEP4\" simulate --tasks " +
+          shell_quote(source_path("examples/tasks-operator.json").string()) +
+          " --in feed -o s </dev/null >/dev/null 2>&1 & pid=$!; "
+          "tail -c +1 -f --pid=$pid in.pcap >feed 2>/dev/null </dev/null & writer=$!; "
+          "for i in $(seq 400); do ls -aR | grep -q edgep4-tmp && break; sleep 0.025; done; sleep 0.2; "
+          "kill -TERM $pid; "
+          "for i in $(seq 400); do kill -0 $pid 2>/dev/null || break; sleep 0.025; done; kill -KILL $pid 2>/dev/null; "
+          "wait $pid; echo \"status $?\"; kill $writer 2>/dev/null; wait $writer 2>/dev/null; true; }"));
   EXPECT_NE(r.out.find("status 143"), std::string::npos) << r.out << r.err;
   EXPECT_FALSE(fs::exists(dir / "s"));
   EXPECT_TRUE(temporaries(dir.path()).empty());
