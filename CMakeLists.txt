@@ -35,6 +35,8 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
+# The eBPF target (lib/deploy/ebpf_object.cpp) loads, fills and attaches with libbpf (libbpf-dev).
+pkg_check_modules(LIBBPF REQUIRED IMPORTED_TARGET libbpf)
 
 add_subdirectory(lib)
 add_subdirectory(cli)

@@ -21,8 +21,8 @@ void add_render(CLI::App& app, Runner& run) {
   };
   auto opt = std::make_shared<Options>();
   cmd->add_option("--tasks", opt->tasks, "task configuration (tasks.json, as simulate reads it); required");
-  cmd->add_option("--target", opt->target, "agilio (Netronome, P4 + MicroC) or bmv2 (simple_switch, pure P4); required")
-      ->check(CLI::IsMember({"agilio", "bmv2"}));
+  cmd->add_option("--target", opt->target, "agilio (Netronome, P4 + MicroC), bmv2 (simple_switch, pure P4) or ebpf (Linux tc, C); required")
+      ->check(CLI::IsMember({"agilio", "bmv2", "ebpf"}));
   cmd->add_option("-o,--out", opt->out,
                   "output directory: new, empty, or an earlier render output (replaced as a whole)");
   cmd->add_option("--templates", opt->templates, "directory of templates replacing the embedded ones by file name");
@@ -30,7 +30,7 @@ void add_render(CLI::App& app, Runner& run) {
   // tables (pif_design.json max_entries) can say so, and render then refuses what does not fit.
   opt->pose_table_capacity_option =
       cmd->add_option("--pose-table-capacity", opt->pose_table_capacity,
-                      "entries the target's pose_correction_table holds (default: agilio 65535, bmv2 16777215); "
+                      "entries the target's pose_correction_table holds (default: agilio 65535, bmv2 and ebpf 16777215); "
                       "render refuses a larger table")
           ->check(unsigned_integer().description(""))  // digits only; --help shows the range below
           ->check(number_in(1, static_cast<double>(kBmv2TableMaxEntries), "1 .. 16777215"));
@@ -50,7 +50,7 @@ void add_render(CLI::App& app, Runner& run) {
       if (opt->tasks.empty() || opt->target.empty() || opt->out.empty())
         throw InputError("render: --tasks, --target and --out are required");
       const auto target = parse_render_target(opt->target);
-      if (!target) throw InputError(fmt::format("--target: unknown target '{}' (expected agilio or bmv2)", opt->target));
+      if (!target) throw InputError(fmt::format("--target: unknown target '{}' (expected agilio, bmv2 or ebpf)", opt->target));
       PathRoles()
           .input(opt->tasks, "--tasks")
           .input(opt->templates, "--templates")

@@ -153,6 +153,8 @@ Analyzer::Capture& Analyzer::start(FrameSource& source, const std::filesystem::p
       TelemetryClock::defaults_for(ClockFormat::bmv2_us);
   c->stated_clocks[static_cast<std::size_t>(wire::TelemetryClockKind::agilio_mac)] =
       TelemetryClock::defaults_for(ClockFormat::agilio_mac);
+  c->stated_clocks[static_cast<std::size_t>(wire::TelemetryClockKind::linux_mono)] =
+      TelemetryClock::defaults_for(ClockFormat::linux_mono);
   c->source = &source;
   c->path_length.emplace(config_.scales);
   if (auto* pcap = dynamic_cast<PcapReader*>(&source)) c->file_size = pcap->file_size();

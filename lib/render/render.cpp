@@ -9,6 +9,7 @@
 
 #include "output_directory.h"
 #include "p4_names.h"
+#include "ebpf_maps.h"
 #include "embedded_files.h"
 #include "error.h"
 #include "json_input.h"
@@ -94,9 +95,17 @@ RenderedProgram render_program(const RenderRequest& request) {
       const auto capacity = pose_table_capacity(request.target, request.pose_table_capacity);
       out.pose_table = RenderedPoseTable{pose_table_footprint(config.fsr_cells, capacity), capacity};
     }
-  out.files["main.p4"] = templates.render("main.p4", view);
+  if (request.target != RenderTarget::ebpf) out.files["main.p4"] = templates.render("main.p4", view);
   out.files["edgep4.lua"] = templates.render("edgep4.lua", view);
   switch (request.target) {
+    case RenderTarget::ebpf: {
+      const std::size_t pose_size = out.pose_table ? out.pose_table->footprint.p4_size : 1;
+      nlohmann::json ebpf_data = data;
+      ebpf_data["ebpf"] = ebpf::ebpf_template_data(config, pose_size);
+      out.files[std::string(ebpf::kProgramFile)] = templates.render(ebpf::kProgramFile, to_template_data(ebpf_data));
+      out.files[std::string(ebpf::kMapsFile)] = ebpf::render_maps_json(config, pose_size);
+      break;
+    }
     case RenderTarget::agilio:
       out.files["plugin.c"] = templates.render("plugin.c", view);
       out.files["user_config.json"] = render_rte_user_config(config);

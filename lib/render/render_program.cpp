@@ -143,6 +143,7 @@ std::string_view render_target_name(RenderTarget t) {
   switch (t) {
     case RenderTarget::agilio: return "agilio";
     case RenderTarget::bmv2: return "bmv2";
+    case RenderTarget::ebpf: return "ebpf";
   }
   return "unknown";
 }
@@ -150,6 +151,7 @@ std::string_view render_target_name(RenderTarget t) {
 std::optional<RenderTarget> parse_render_target(std::string_view name) {
   if (name == "agilio") return RenderTarget::agilio;
   if (name == "bmv2") return RenderTarget::bmv2;
+  if (name == "ebpf") return RenderTarget::ebpf;
   return std::nullopt;
 }
 
@@ -175,6 +177,8 @@ PoseTableCapacity pose_table_capacity(RenderTarget target, std::optional<std::si
       return {kAgilioTableMaxEntries, "the NFP classifier numbers a table's rules with 16 bits (docs/render.md)"};
     case RenderTarget::bmv2:
       return {kBmv2TableMaxEntries, "BMv2's largest table, 0xFFFFFF entries (docs/render.md)"};
+    case RenderTarget::ebpf:
+      return {kEbpfTableMaxEntries, "edgep4's cap on the BPF hash map, 0xFFFFFF entries (docs/render.md)"};
   }
   return {0, "unknown target"};
 }
@@ -230,9 +234,11 @@ json program_template_data(const TaskConfig& c, RenderTarget target, std::option
   const bool agilio = target == RenderTarget::agilio;
   json data;
   data["target"] = std::string(render_target_name(target));
-  data["target_label"] = agilio ? "Netronome Agilio (nfp4build, SDK 6.x)" : "BMv2 simple_switch (p4c)";
+  data["target_label"] = agilio ? "Netronome Agilio (nfp4build, SDK 6.x)"
+                                : target == RenderTarget::ebpf ? "Linux eBPF (tc)" : "BMv2 simple_switch (p4c)";
   data["agilio"] = agilio;
-  data["bmv2"] = !agilio;
+  data["bmv2"] = target == RenderTarget::bmv2;
+  data["ebpf_target"] = target == RenderTarget::ebpf;
   data["binding_count"] = std::max<std::size_t>(c.bindings.size(), 1);  // a register needs one element
   data["port_bits"] = agilio ? 16 : 9;
   data["port_note"] = agilio ? "Netronome: egress_spec is bit<16>" : "BMv2 v1model: bit<9>";

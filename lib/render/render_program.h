@@ -15,8 +15,8 @@
 
 namespace edgep4 {
 
-enum class RenderTarget { agilio, bmv2 };
-std::string_view render_target_name(RenderTarget t);  // "agilio", "bmv2"
+enum class RenderTarget { agilio, bmv2, ebpf };
+std::string_view render_target_name(RenderTarget t);  // "agilio", "bmv2", "ebpf"
 std::optional<RenderTarget> parse_render_target(std::string_view name);
 
 // One clone session per distinct robot port of the pose-correction bindings, numbered
@@ -42,6 +42,9 @@ inline constexpr std::uint32_t kHeartbeatUnitsPerMs = 1000;  // microseconds
 // tables are smaller (pif_design.json max_entries) or an SDK that allows more.
 inline constexpr std::size_t kAgilioTableMaxEntries = 0xFFFF;
 inline constexpr std::size_t kBmv2TableMaxEntries = 0xFFFFFF;
+//   ebpf    16 777 215: a BPF hash map takes any 32-bit max_entries (kernel memory is the
+//           limit); render sizes the map to the table and caps it as BMv2 does.
+inline constexpr std::size_t kEbpfTableMaxEntries = 0xFFFFFF;
 struct PoseTableCapacity {
   std::size_t entries = 0;
   std::string source;  // "..." for messages and the manifest

@@ -50,7 +50,7 @@ json children_of(std::string_view header, std::string_view field) {
     children.push_back(subfield("telemetry.flags.version", "version", 0xFFFFu & (0xFu << kTelemetryVersionShift)));
     json clocks = json::array();
     for (TelemetryClockKind k : {TelemetryClockKind::unstated, TelemetryClockKind::ns, TelemetryClockKind::bmv2_us,
-                                 TelemetryClockKind::agilio_mac})
+                                 TelemetryClockKind::agilio_mac, TelemetryClockKind::linux_mono})
       clocks.push_back(value_name(static_cast<unsigned>(k), telemetry_clock_name(k)));
     children.push_back(subfield("telemetry.flags.clock", "clock", 0xFu << kTelemetryClockShift, clocks));
     children.push_back(subfield("telemetry.flags.task_kind", "task kind", 0xFu << kTelemetryTaskShift, kinds));

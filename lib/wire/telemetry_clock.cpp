@@ -21,12 +21,14 @@ std::string_view clock_format_name(ClockFormat f) {
     case ClockFormat::agilio_mac: return "agilio_mac";
     case ClockFormat::agilio_me_ticks: return "agilio_me_ticks";
     case ClockFormat::ns: return "ns";
+    case ClockFormat::linux_mono: return "linux_mono";
   }
   return "unknown";
 }
 
 std::optional<ClockFormat> clock_format_from_name(std::string_view s) {
-  for (ClockFormat f : {ClockFormat::bmv2_us, ClockFormat::agilio_mac, ClockFormat::agilio_me_ticks, ClockFormat::ns})
+  for (ClockFormat f : {ClockFormat::bmv2_us, ClockFormat::agilio_mac, ClockFormat::agilio_me_ticks, ClockFormat::ns,
+                        ClockFormat::linux_mono})
     if (clock_format_name(f) == s) return f;
   return std::nullopt;
 }
@@ -38,7 +40,8 @@ TelemetryClock TelemetryClock::defaults_for(ClockFormat f) {
     case ClockFormat::bmv2_us: c.bits = 48; break;      // v1model declares the global timestamps bit<48>
     case ClockFormat::agilio_mac: c.bits = 32; break;   // the seconds field, bits 63:32
     case ClockFormat::agilio_me_ticks: c.bits = 64; break;
-    case ClockFormat::ns: c.bits = 64; break;
+    case ClockFormat::ns:
+    case ClockFormat::linux_mono: c.bits = 64; break;
   }
   return c;
 }
@@ -48,7 +51,8 @@ double TelemetryClock::ns_per_tick() const {
     case ClockFormat::bmv2_us: return 1000.0;
     case ClockFormat::agilio_me_ticks: return kMeCyclesPerTick * 1000.0 / me_clock_mhz;
     case ClockFormat::agilio_mac:
-    case ClockFormat::ns: return 1.0;
+    case ClockFormat::ns:
+    case ClockFormat::linux_mono: return 1.0;
   }
   return 1.0;
 }
@@ -83,6 +87,7 @@ std::string TelemetryClock::describe() const {
     case ClockFormat::agilio_me_ticks:
       return fmt::format("agilio_me_ticks ({}-bit, {:g} MHz ME clock, {:.2f} ns/tick)", bits, me_clock_mhz, ns_per_tick());
     case ClockFormat::ns: return fmt::format("ns ({}-bit nanosecond counter)", bits);
+    case ClockFormat::linux_mono: return fmt::format("linux_mono (CLOCK_MONOTONIC nanoseconds, {}-bit)", bits);
   }
   return "unknown";
 }
@@ -92,7 +97,7 @@ TelemetryClock parse_telemetry_clock(const JsonField& field) {
   const JsonField f = field.at("format");
   const std::string name = f.as_string();
   auto format = clock_format_from_name(name);
-  if (!format) f.fail("unknown clock format (expected bmv2_us, agilio_mac, agilio_me_ticks or ns)");
+  if (!format) f.fail("unknown clock format (expected bmv2_us, agilio_mac, agilio_me_ticks, ns or linux_mono)");
   TelemetryClock c = TelemetryClock::defaults_for(*format);
   const unsigned max_bits = *format == ClockFormat::agilio_mac ? 32 : 64;
   c.bits = static_cast<unsigned>(field.get_int("bits", c.bits, 1, max_bits));

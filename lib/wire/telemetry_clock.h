@@ -4,6 +4,8 @@
 //   agilio_mac       Netronome MAC-synchronised clock: seconds in bits 63:32, ns in 31:0
 //   agilio_me_ticks  Netronome ME timestamp counter: 1 tick = 16 ME cycles (25.28 ns at 633 MHz)
 //   ns               plain nanoseconds
+//   linux_mono       the eBPF target's bpf_ktime_get_ns(): CLOCK_MONOTONIC nanoseconds of one
+//                    host (since its boot, so two hosts' stamps are not comparable)
 // A device may carry only the low `bits` bits of its clock; the difference egress - ingress
 // is then taken modulo 2^bits, which is right as long as a residence is shorter than one
 // wrap period (documented per format in docs/analyze.md).
@@ -16,7 +18,7 @@ namespace edgep4 {
 
 class JsonField;
 
-enum class ClockFormat { bmv2_us, agilio_mac, agilio_me_ticks, ns };
+enum class ClockFormat { bmv2_us, agilio_mac, agilio_me_ticks, ns, linux_mono };
 std::string_view clock_format_name(ClockFormat f);
 std::optional<ClockFormat> clock_format_from_name(std::string_view s);
 

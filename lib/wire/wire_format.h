@@ -243,8 +243,9 @@ inline constexpr std::uint16_t kFlagForcedHeartbeat = 1u << 2; // tremor filter 
 // Bits 11..8 say which clock ingress_ts/egress_ts count in, so that a capture tells
 // `analyze` how to read itself (a configured clock still wins). 0: not stated.
 inline constexpr unsigned kTelemetryClockShift = 8;
-enum class TelemetryClockKind : std::uint16_t { unstated = 0, ns = 1, bmv2_us = 2, agilio_mac = 3 };
-inline constexpr unsigned kTelemetryClockKinds = 4;
+// linux_mono: the eBPF target's bpf_ktime_get_ns(), CLOCK_MONOTONIC nanoseconds of one host.
+enum class TelemetryClockKind : std::uint16_t { unstated = 0, ns = 1, bmv2_us = 2, agilio_mac = 3, linux_mono = 4 };
+inline constexpr unsigned kTelemetryClockKinds = 5;
 constexpr std::uint16_t telemetry_flags(TaskKind kind, std::uint16_t flags,
                                         TelemetryClockKind clock = TelemetryClockKind::unstated) {
   return static_cast<std::uint16_t>((kTelemetryVersion << kTelemetryVersionShift) |
@@ -258,6 +259,7 @@ constexpr std::string_view telemetry_clock_name(TelemetryClockKind k) {
     case TelemetryClockKind::ns: return "ns";
     case TelemetryClockKind::bmv2_us: return "bmv2_us";
     case TelemetryClockKind::agilio_mac: return "agilio_mac";
+    case TelemetryClockKind::linux_mono: return "linux_mono";
   }
   return "unstated";
 }
