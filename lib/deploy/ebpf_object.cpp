@@ -27,9 +27,17 @@ std::string* g_log = nullptr;
 
 int collect_libbpf_output(enum libbpf_print_level level, const char* format, va_list args) {
   if (level == LIBBPF_DEBUG || !g_log) return 0;
-  char buf[4096];
-  const int n = std::vsnprintf(buf, sizeof buf, format, args);
-  if (n > 0) g_log->append(buf, std::min<std::size_t>(static_cast<std::size_t>(n), sizeof buf - 1));
+  va_list copy;
+  va_copy(copy, args);
+  const int n = std::vsnprintf(nullptr, 0, format, copy);
+  va_end(copy);
+  if (n > 0) {
+    // A verifier log arrives as one message of up to megabytes.
+    std::string text(static_cast<std::size_t>(n) + 1, '\0');
+    std::vsnprintf(text.data(), text.size(), format, args);
+    text.pop_back();
+    g_log->append(text);
+  }
   return 0;
 }
 
