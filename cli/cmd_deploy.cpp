@@ -9,6 +9,7 @@
 #include "deploy.h"
 #include "deploy_state.h"
 #include "error.h"
+#include "identifier.h"
 #include "inventory.h"
 
 namespace edgep4::cli {
@@ -28,6 +29,8 @@ struct DeployArgs {
   std::vector<std::string> build_flags;
   std::vector<std::string> interfaces;
   std::vector<std::string> p4c_flags;
+  bool unload = false;
+  std::string pin_root = "/sys/fs/bpf/edgep4";
   double ready_timeout_s = 15;
   double connect_timeout_s = 3;
 };
@@ -41,7 +44,7 @@ std::chrono::milliseconds seconds(double s, const std::string& option) {
 void add_deploy(CLI::App& app, Runner& run) {
   auto args = std::make_shared<DeployArgs>();
   auto* cmd = app.add_subcommand("deploy", "Build a rendered design, load it onto a switch and verify it (transactional)");
-  cmd->add_option("--target", args->target, "agilio or bmv2")->required()->check(CLI::IsMember({"agilio", "bmv2"}));
+  cmd->add_option("--target", args->target, "agilio, bmv2 or ebpf")->required()->check(CLI::IsMember({"agilio", "bmv2", "ebpf"}));
   auto* dir = cmd->add_option("--dir", args->dir, "rendered directory (edgep4 render -o); this or --inventory");
   auto* rte = cmd->add_option("--rte", args->rte,
                               "agilio: RTE HOST:PORT (default 127.0.0.1:20206); bmv2: Thrift HOST:PORT (default 127.0.0.1:9090)");
@@ -58,7 +61,11 @@ void add_deploy(CLI::App& app, Runner& run) {
   cmd->add_option("--build-flag", args->build_flags, "agilio: extra nfp4build argument, repeatable (--build-flag=-DPIF_PLUGIN_INIT)");
   cmd->add_flag("--full-reload", args->full_reload,
                 "agilio: build and design-load even when only user_config.json changed (default: config-reload)");
-  cmd->add_option("-i,--interface", args->interfaces, "bmv2: start simple_switch with PORT@IFACE, repeatable (else attach to a running one)");
+  cmd->add_option("-i,--interface", args->interfaces,
+                  "bmv2: start simple_switch with PORT@IFACE, repeatable (else attach to a running one); ebpf: the "
+                  "switch ports, PORT@IFACE for each");
+  cmd->add_flag("--unload", args->unload, "ebpf: detach the recorded program from its interfaces and unpin it");
+  cmd->add_option("--pin-root", args->pin_root, "ebpf: bpffs directory for the pinned maps and program")->capture_default_str();
   cmd->add_option("--p4c-flag", args->p4c_flags, "bmv2: extra p4c-bm2-ss argument, repeatable");
   cmd->add_option("--ready-timeout", args->ready_timeout_s, "bmv2: seconds to wait for the Thrift port")
       ->check(number_in(0.001, 86400, "0.001 .. 86400"))
@@ -70,7 +77,8 @@ void add_deploy(CLI::App& app, Runner& run) {
 
   cmd->callback([args, &run] {
     run = [args]() -> int {
-      if (args->dir.empty() && args->inventory.empty()) throw InputError("deploy: give --dir RENDERED_DIR or --inventory FILE");
+      if (args->dir.empty() && args->inventory.empty() && !args->unload)
+        throw InputError("deploy: give --dir RENDERED_DIR or --inventory FILE");
       DeployOptions o;
       o.target = parse_target(args->target, "--target");
       o.dry_run = args->dry_run;
@@ -81,6 +89,9 @@ void add_deploy(CLI::App& app, Runner& run) {
       o.full_reload = args->full_reload;
       o.interfaces = args->interfaces;
       o.p4c_flags = args->p4c_flags;
+      o.unload = args->unload;
+      o.bpf_pin_root = args->pin_root;
+      if (o.unload && o.target != DeployTarget::ebpf) throw InputError("--unload: only for --target ebpf");
       o.ready_timeout = seconds(args->ready_timeout_s, "--ready-timeout");
       o.connect_timeout = seconds(args->connect_timeout_s, "--connect-timeout");
 
@@ -99,6 +110,20 @@ void add_deploy(CLI::App& app, Runner& run) {
         if (failed > 0)
           throw RuntimeError(fmt::format("{} of {} switches failed (see above); the others are deployed and verified",
                                          failed, outcomes.size()));
+        return 0;
+      }
+      if (o.target == DeployTarget::ebpf) {
+        // The switch is this host: it is known by its name (state slot and pin directory).
+        if (!args->rte.empty()) throw InputError("--rte: not used with --target ebpf (the switch is this host)");
+        o.switch_name = args->name.empty() ? "ebpf" : args->name;
+        require_code_identifier(o.switch_name, "--name", "--name");
+        o.endpoint = Endpoint{o.switch_name, 0};
+        if (!o.unload) {
+          if (args->dir.empty()) throw InputError("deploy --target ebpf: give --dir RENDERED_DIR");
+          o.rendered_dir = args->dir;
+        }
+        check_deploy_inputs(o);
+        deploy_switch(o, runner, std::cout);
         return 0;
       }
       const std::uint16_t default_port = o.target == DeployTarget::agilio ? kRteDefaultPort : kBmv2DefaultThriftPort;

@@ -86,13 +86,18 @@ std::vector<std::filesystem::path> sdk_tool_dirs(const std::filesystem::path& sd
 }
 
 void check_deploy_inputs(const DeployOptions& options) {
-  if (options.target == DeployTarget::agilio) check_agilio_inputs(options);
-  else check_bmv2_inputs(options);
+  switch (options.target) {
+    case DeployTarget::agilio: check_agilio_inputs(options); break;
+    case DeployTarget::bmv2: check_bmv2_inputs(options); break;
+    case DeployTarget::ebpf: check_ebpf_inputs(options); break;
+  }
 }
 
 DeployResult deploy_switch(const DeployOptions& options, ProcessRunner& runner, std::ostream& log) {
+  if (options.target == DeployTarget::ebpf && options.unload) return unload_ebpf(options, log);
   auto target = options.target == DeployTarget::agilio ? make_agilio_deployment(options, runner, log)
-                                                       : make_bmv2_deployment(options, runner, log);
+                : options.target == DeployTarget::bmv2 ? make_bmv2_deployment(options, runner, log)
+                                                       : make_ebpf_deployment(options, runner, log);
   SwitchState state(options.state_root, options.target, options.endpoint);
   const auto previous = state.current_record();
   DeployContext ctx{options, runner, log, state, previous};

@@ -38,8 +38,14 @@ struct DeployOptions {
   bool full_reload = false;
 
   // BMv2
-  std::vector<std::string> interfaces;   // "0@veth0": start simple_switch with these
+  std::vector<std::string> interfaces;   // "0@veth0": start simple_switch with these (ebpf: attach to them)
   std::vector<std::string> p4c_flags;    // appended to p4c-bm2-ss verbatim
+
+  // eBPF: -i PORT@IFACE (interfaces above) are the switch ports; maps and program are pinned
+  // under bpf_pin_root/<switch name>/<deployment>.
+  std::filesystem::path bpf_pin_root = "/sys/fs/bpf/edgep4";
+  std::string clang = "clang";
+  bool unload = false;  // ebpf: detach from the interfaces, unpin, forget the deployment
 
   std::chrono::milliseconds connect_timeout{std::chrono::seconds(3)};
   std::chrono::milliseconds ready_timeout{std::chrono::seconds(15)};

@@ -61,6 +61,7 @@ class TargetDeployment {
 // Checks the inputs and finds the tools (a missing one is a note in a dry run, on `log`).
 std::unique_ptr<TargetDeployment> make_agilio_deployment(const DeployOptions& o, ProcessRunner& runner, std::ostream& log);
 std::unique_ptr<TargetDeployment> make_bmv2_deployment(const DeployOptions& o, ProcessRunner& runner, std::ostream& log);
+std::unique_ptr<TargetDeployment> make_ebpf_deployment(const DeployOptions& o, ProcessRunner& runner, std::ostream& log);
 
 DeployResult run_deployment(TargetDeployment& target, DeployContext& ctx);
 

@@ -36,6 +36,7 @@ nlohmann::json DeploymentRecord::to_json() const {
   j["manifest"] = manifest;
   if (!build.is_null()) j["build"] = build;
   if (!rte_keys.is_null()) j["rte_keys"] = rte_keys;
+  if (!ebpf.is_null()) j["ebpf"] = ebpf;
   return j;
 }
 
@@ -66,6 +67,7 @@ DeploymentRecord DeploymentRecord::from_json(const nlohmann::json& j, const std:
   if (r.has("manifest")) d.manifest = r.at("manifest").raw();
   if (r.has("build")) d.build = r.at("build").raw();
   if (r.has("rte_keys")) d.rte_keys = r.at("rte_keys").raw();
+  if (r.has("ebpf")) d.ebpf = r.at("ebpf").raw();
   return d;
 }
 

@@ -36,6 +36,8 @@ struct DeploymentRecord {
   // agilio: per table, our metadata match key -> the field the build's pif_design.json spells
   // it as (lib/deploy/rte_design.h); the rendered/user_config.json in the slot is so spelt.
   nlohmann::json rte_keys;
+  // ebpf: {"pin_dir", "program_id", "interfaces": [{"port", "name", "ifindex", "created_hook"}]}
+  nlohmann::json ebpf;
   nlohmann::json to_json() const;
   static DeploymentRecord from_json(const nlohmann::json& j, const std::string& origin);
   // The record of `rendered` deployed now to `endpoint` (the target-specific fields stay empty).

@@ -12,6 +12,8 @@
 #include <cstring>
 #include <mutex>
 
+#include <unistd.h>
+
 #include "error.h"
 #include "json_input.h"
 
@@ -207,6 +209,8 @@ LoadedProgram::LoadedProgram(const fs::path& object) : impl_(std::make_unique<Im
     bpf_object__close(impl_->object);
     throw RuntimeError(fmt::format("loading {} failed ({}); the kernel said:\n{}", object.string(), errno_text(err), tail));
   }
+  bpf_map* m = nullptr;
+  bpf_object__for_each_map(m, impl_->object) maps_.add(bpf_map__name(m), bpf_map__fd(m), false);
 }
 
 LoadedProgram::~LoadedProgram() {
@@ -215,10 +219,35 @@ LoadedProgram::~LoadedProgram() {
 
 int LoadedProgram::program_fd() const { return bpf_program__fd(impl_->program); }
 
-int LoadedProgram::map_fd(std::string_view name) const {
-  bpf_map* m = bpf_object__find_map_by_name(impl_->object, std::string(name).c_str());
-  if (!m) throw RuntimeError(fmt::format("{} has no map {}", impl_->path.string(), name));
-  return bpf_map__fd(m);
+MapSet::~MapSet() {
+  for (const auto& m : maps_)
+    if (m.owned && m.fd >= 0) ::close(m.fd);
+}
+
+MapSet::MapSet(MapSet&& other) noexcept : maps_(std::move(other.maps_)) { other.maps_.clear(); }
+
+MapSet MapSet::open_pinned(const fs::path& dir, const std::vector<MapLayout>& layouts) {
+  MapSet set;
+  for (const auto& l : layouts) {
+    if (l.name == kScanScratchMap) continue;
+    const fs::path pin = dir / l.name;
+    const int fd = bpf_obj_get(pin.c_str());
+    if (fd < 0) throw RuntimeError(fmt::format("opening the pinned map {} failed: {}", pin.string(), errno_text(errno)));
+    set.add(l.name, fd, true);
+  }
+  return set;
+}
+
+void MapSet::add(std::string name, int fd, bool owned) { maps_.push_back({std::move(name), fd, owned}); }
+
+bool MapSet::has(std::string_view name) const {
+  return std::any_of(maps_.begin(), maps_.end(), [&](const Map& m) { return m.name == name; });
+}
+
+int MapSet::fd(std::string_view name) const {
+  for (const auto& m : maps_)
+    if (m.name == name) return m.fd;
+  throw RuntimeError(fmt::format("no map {}", name));
 }
 
 void LoadedProgram::check_layouts(const std::vector<MapLayout>& layouts) const {
@@ -234,33 +263,33 @@ void LoadedProgram::check_layouts(const std::vector<MapLayout>& layouts) const {
   }
 }
 
-void LoadedProgram::update(const MapLayout& map, std::span<const std::uint8_t> key, std::span<const std::uint8_t> value) {
-  if (bpf_map_update_elem(map_fd(map.name), key.data(), value.data(), BPF_ANY) != 0)
+void MapSet::update(const MapLayout& map, std::span<const std::uint8_t> key, std::span<const std::uint8_t> value) {
+  if (bpf_map_update_elem(fd(map.name), key.data(), value.data(), BPF_ANY) != 0)
     throw RuntimeError(fmt::format("writing map {} key {} failed: {}", map.name, hex(key), errno_text(errno)));
 }
 
-std::optional<std::vector<std::uint8_t>> LoadedProgram::lookup(const MapLayout& map, std::span<const std::uint8_t> key) const {
+std::optional<std::vector<std::uint8_t>> MapSet::lookup(const MapLayout& map, std::span<const std::uint8_t> key) const {
   const std::size_t per_cpu = (map.value_size + 7) / 8 * 8;
   std::vector<std::uint8_t> value(map.kind == MapKind::percpu_array ? per_cpu * possible_cpus() : map.value_size);
-  if (bpf_map_lookup_elem(map_fd(map.name), key.data(), value.data()) != 0) {
+  if (bpf_map_lookup_elem(fd(map.name), key.data(), value.data()) != 0) {
     if (errno == ENOENT) return std::nullopt;
     throw RuntimeError(fmt::format("reading map {} key {} failed: {}", map.name, hex(key), errno_text(errno)));
   }
   return value;
 }
 
-bool LoadedProgram::erase(const MapLayout& map, std::span<const std::uint8_t> key) {
-  if (bpf_map_delete_elem(map_fd(map.name), key.data()) == 0) return true;
+bool MapSet::erase(const MapLayout& map, std::span<const std::uint8_t> key) {
+  if (bpf_map_delete_elem(fd(map.name), key.data()) == 0) return true;
   if (errno == ENOENT) return false;
   throw RuntimeError(fmt::format("deleting map {} key {} failed: {}", map.name, hex(key), errno_text(errno)));
 }
 
-std::vector<std::vector<std::uint8_t>> LoadedProgram::keys(const MapLayout& map) const {
+std::vector<std::vector<std::uint8_t>> MapSet::keys(const MapLayout& map) const {
   std::vector<std::vector<std::uint8_t>> out;
   std::vector<std::uint8_t> key(map.key_size), next(map.key_size);
-  const int fd = map_fd(map.name);
+  const int map_fd = fd(map.name);
   const void* previous = nullptr;
-  while (bpf_map_get_next_key(fd, previous, next.data()) == 0) {
+  while (bpf_map_get_next_key(map_fd, previous, next.data()) == 0) {
     out.push_back(next);
     key = next;
     previous = key.data();
@@ -268,7 +297,7 @@ std::vector<std::vector<std::uint8_t>> LoadedProgram::keys(const MapLayout& map)
   return out;
 }
 
-std::vector<std::uint64_t> LoadedProgram::percpu_sums(const MapLayout& map, std::uint32_t key) const {
+std::vector<std::uint64_t> MapSet::percpu_sums(const MapLayout& map, std::uint32_t key) const {
   std::vector<std::uint8_t> k(map.key_size, 0);
   std::memcpy(k.data(), &key, std::min<std::size_t>(sizeof key, k.size()));
   const auto value = lookup(map, k);
@@ -282,7 +311,7 @@ std::vector<std::uint64_t> LoadedProgram::percpu_sums(const MapLayout& map, std:
   return sums;
 }
 
-void LoadedProgram::write_entries(const std::vector<MapLayout>& layouts, const std::vector<MapEntry>& entries) {
+void MapSet::write_entries(const std::vector<MapLayout>& layouts, const std::vector<MapEntry>& entries) {
   for (const auto& e : entries) {
     const MapLayout& l = find_layout(layouts, e.map);
     const auto key = encode_fields(l.key, e.key, "map " + e.map + " key");
@@ -291,7 +320,7 @@ void LoadedProgram::write_entries(const std::vector<MapLayout>& layouts, const s
   }
 }
 
-std::vector<std::string> LoadedProgram::verify_entries(const std::vector<MapLayout>& layouts,
+std::vector<std::string> MapSet::verify_entries(const std::vector<MapLayout>& layouts,
                                                        const std::vector<MapEntry>& entries) const {
   std::vector<std::string> diffs;
   for (const auto& e : entries) {
@@ -311,8 +340,20 @@ std::vector<std::string> LoadedProgram::verify_entries(const std::vector<MapLayo
   return diffs;
 }
 
+std::optional<MapEntry> MapSet::current(const MapLayout& map, const MapEntry& entry) const {
+  const auto key = encode_fields(map.key, entry.key, "map " + entry.map + " key");
+  const auto value = lookup(map, key);
+  if (!value) return std::nullopt;
+  return MapEntry{entry.map, entry.key, decode_fields(map.value, *value)};
+}
+
 TestRunResult LoadedProgram::test_run(std::span<const std::uint8_t> frame, std::uint32_t ingress_ifindex,
                                       std::uint32_t repeat) const {
+  return test_run_program(program_fd(), frame, ingress_ifindex, repeat);
+}
+
+TestRunResult test_run_program(int program_fd, std::span<const std::uint8_t> frame, std::uint32_t ingress_ifindex,
+                               std::uint32_t repeat) {
   TestRunResult r;
   std::vector<std::uint8_t> out(frame.size() + 256);
   __sk_buff ctx_in{}, ctx_out{};
@@ -327,7 +368,7 @@ TestRunResult LoadedProgram::test_run(std::span<const std::uint8_t> frame, std::
   opts.ctx_out = &ctx_out;
   opts.ctx_size_out = sizeof ctx_out;
   opts.repeat = repeat;
-  if (bpf_prog_test_run_opts(program_fd(), &opts) != 0)
+  if (bpf_prog_test_run_opts(program_fd, &opts) != 0)
     throw RuntimeError(fmt::format("BPF_PROG_TEST_RUN on a {}-byte frame failed: {}", frame.size(), errno_text(errno)));
   r.retval = opts.retval;
   out.resize(opts.data_size_out);
@@ -339,7 +380,10 @@ TestRunResult LoadedProgram::test_run(std::span<const std::uint8_t> frame, std::
   return r;
 }
 
-void LoadedProgram::pin_maps(const fs::path& dir) {
+void LoadedProgram::pin(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw RuntimeError(fmt::format("creating {} failed: {}", dir.string(), ec.message()));
   bpf_map* m = nullptr;
   bpf_object__for_each_map(m, impl_->object) {
     const std::string name = bpf_map__name(m);
@@ -348,14 +392,52 @@ void LoadedProgram::pin_maps(const fs::path& dir) {
     if (bpf_obj_pin(bpf_map__fd(m), pin.c_str()) != 0)
       throw RuntimeError(fmt::format("pinning map {} at {} failed: {}", name, pin.string(), errno_text(errno)));
   }
+  const fs::path program = dir / "program";
+  if (bpf_obj_pin(program_fd(), program.c_str()) != 0)
+    throw RuntimeError(fmt::format("pinning the program at {} failed: {}", program.string(), errno_text(errno)));
 }
 
-void LoadedProgram::pin_program(const fs::path& file) {
-  if (bpf_obj_pin(program_fd(), file.c_str()) != 0)
-    throw RuntimeError(fmt::format("pinning the program at {} failed: {}", file.string(), errno_text(errno)));
+int open_pinned_program(const fs::path& dir) {
+  const fs::path pin = dir / "program";
+  const int fd = bpf_obj_get(pin.c_str());
+  if (fd < 0) throw RuntimeError(fmt::format("opening the pinned program {} failed: {}", pin.string(), errno_text(errno)));
+  return fd;
 }
 
-TcAttachment tc_attach(std::uint32_t ifindex, int program_fd) {
+void unpin_all(const fs::path& dir, const std::vector<MapLayout>& layouts) {
+  std::error_code ec;
+  // Only the names this program pins: a user's file in the directory stays (and so does the
+  // directory, which remove() then leaves).
+  for (const auto& l : layouts) fs::remove(dir / l.name, ec);
+  fs::remove(dir / "program", ec);
+  fs::remove(dir, ec);
+}
+
+std::uint32_t program_id(int program_fd) {
+  bpf_prog_info info{};
+  __u32 len = sizeof info;
+  if (bpf_obj_get_info_by_fd(program_fd, &info, &len) != 0) return 0;
+  return info.id;
+}
+
+std::uint32_t tc_attached_program(std::uint32_t ifindex, std::uint32_t handle, std::uint32_t priority) {
+  LIBBPF_OPTS(bpf_tc_hook, hook);
+  hook.ifindex = static_cast<int>(ifindex);
+  hook.attach_point = BPF_TC_INGRESS;
+  LIBBPF_OPTS(bpf_tc_opts, opts);
+  opts.handle = handle;
+  opts.priority = priority;
+  LibbpfLog quiet;
+  if (bpf_tc_query(&hook, &opts) != 0) return 0;
+  return opts.prog_id;
+}
+
+TcAttachment tc_attach(std::uint32_t ifindex, int program_fd, std::uint32_t replace_id) {
+  const std::uint32_t there = tc_attached_program(ifindex);
+  if (there != 0 && there != replace_id)
+    throw RuntimeError(fmt::format("ifindex {} already runs BPF program id {} at tc ingress (handle 1, priority 1), "
+                                   "which edgep4 did not attach: remove it first (tc filter del dev IFACE ingress)",
+                                   ifindex, there));
   LibbpfLog log;
   TcAttachment a;
   a.ifindex = ifindex;

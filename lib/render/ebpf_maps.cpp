@@ -213,6 +213,15 @@ std::vector<MapEntry> config_map_entries(const TaskConfig& c) {
   return out;
 }
 
+std::vector<MapEntry> port_map_entries(const std::vector<PortInterface>& ports) {
+  std::vector<MapEntry> out;
+  for (const auto& p : ports) {
+    out.push_back({std::string(kPortOfIfindexMap), {{"ifindex", p.ifindex}}, {{"port", p.port}}});
+    out.push_back({std::string(kIfindexOfPortMap), {{"port", p.port}}, {{"ifindex", p.ifindex}}});
+  }
+  return out;
+}
+
 MapEntry pose_table_entry(const PoseEntry& e) {
   const bool correct = e.action == PoseAction::correct;
   const PoseFixed f = correct ? e.fixed : PoseFixed{};

@@ -83,6 +83,12 @@ struct MapEntry {
 // The entries maps.json holds for `config`, without the pose table's (pose_table_rows) and
 // without the port maps (deploy's). Settings first, then routes, bindings, tremor state.
 std::vector<MapEntry> config_map_entries(const TaskConfig& config);
+// The port maps for switch ports on interfaces: {port, ifindex} pairs (deploy's -i PORT@IFACE).
+struct PortInterface {
+  std::uint16_t port = 0;
+  std::uint32_t ifindex = 0;
+};
+std::vector<MapEntry> port_map_entries(const std::vector<PortInterface>& ports);
 // The pose table's entries, for map `pose_table`, written as rows.
 JsonRowSource pose_table_rows(const PoseTable& table);
 MapEntry pose_table_entry(const PoseEntry& e);

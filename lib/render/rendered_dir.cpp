@@ -9,16 +9,25 @@
 namespace edgep4 {
 namespace fs = std::filesystem;
 
-std::string target_name(DeployTarget t) { return t == DeployTarget::agilio ? "agilio" : "bmv2"; }
+std::string target_name(DeployTarget t) {
+  switch (t) {
+    case DeployTarget::agilio: return "agilio";
+    case DeployTarget::bmv2: return "bmv2";
+    case DeployTarget::ebpf: return "ebpf";
+  }
+  return "unknown";
+}
 
 DeployTarget parse_target(const std::string& text, const std::string& origin) {
   if (text == "agilio") return DeployTarget::agilio;
   if (text == "bmv2") return DeployTarget::bmv2;
-  throw InputError(fmt::format("{} = '{}': unknown target (expected agilio or bmv2)", origin, text));
+  if (text == "ebpf") return DeployTarget::ebpf;
+  throw InputError(fmt::format("{} = '{}': unknown target (expected agilio, bmv2 or ebpf)", origin, text));
 }
 
 std::vector<std::string> required_rendered_files(DeployTarget t) {
   if (t == DeployTarget::agilio) return {"main.p4", "plugin.c", "user_config.json", "manifest.json"};
+  if (t == DeployTarget::ebpf) return {"edgep4.bpf.c", "maps.json", "manifest.json"};
   return {"main.p4", "commands.txt", "manifest.json"};
 }
 

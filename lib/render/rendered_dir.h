@@ -9,8 +9,8 @@
 
 namespace edgep4 {
 
-enum class DeployTarget { agilio, bmv2 };
-std::string target_name(DeployTarget t);                          // "agilio", "bmv2"
+enum class DeployTarget { agilio, bmv2, ebpf };
+std::string target_name(DeployTarget t);                          // "agilio", "bmv2", "ebpf"
 DeployTarget parse_target(const std::string& text, const std::string& origin);  // InputError otherwise
 
 // Files deploy reads, per target (render writes more: edgep4.lua, runtime.json, ...).

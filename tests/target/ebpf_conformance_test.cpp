@@ -125,7 +125,7 @@ TEST(EbpfConformance, OperatorAndRobotTraffic) {
   for (std::size_t r = 0; r < names.size(); ++r) {
     if (names[r] == "not_edgep4" || names[r] == "truncated_capture") continue;
     const long long expected = model.reasons.count(names[r]) ? model.reasons.at(names[r]) : 0;
-    EXPECT_EQ(static_cast<long long>(sw.program().percpu_sums(counts, static_cast<std::uint32_t>(r)).at(0)), expected)
+    EXPECT_EQ(static_cast<long long>(sw.program().maps().percpu_sums(counts, static_cast<std::uint32_t>(r)).at(0)), expected)
         << "reason_count[" << names[r] << "]";
   }
   std::cout << "[ ebpf conformance ] " << run.frames.size() << " frames in, " << model.frames_out << " out\n";

@@ -109,19 +109,14 @@ class EbpfTestSwitch {
       maps_ = ebpf::load_maps_file(out / std::string(ebpf::kMapsFile));
       program_.emplace(ws / std::string(ebpf::kObjectFile));
       program_->check_layouts(maps_.layouts);
-      program_->write_entries(maps_.layouts, maps_.entries);
-      const auto bad = program_->verify_entries(maps_.layouts, maps_.entries);
+      program_->maps().write_entries(maps_.layouts, maps_.entries);
+      const auto bad = program_->maps().verify_entries(maps_.layouts, maps_.entries);
       if (!bad.empty()) problem_ = "read-back after filling the maps: " + bad.front();
       for (unsigned port : ports) {
         const std::string dev = fmt::format("sw{}", port), peer = dev + "p";
         const unsigned ifindex = ::if_nametoindex(dev.c_str());
         ifindex_[port] = ifindex;
-        const auto& to_port = ebpf::find_layout(maps_.layouts, ebpf::kPortOfIfindexMap);
-        const auto& to_ifindex = ebpf::find_layout(maps_.layouts, ebpf::kIfindexOfPortMap);
-        program_->update(to_port, ebpf::encode_fields(to_port.key, {{{"ifindex", ifindex}}}, "port map"),
-                         ebpf::encode_fields(to_port.value, {{{"port", port}}}, "port map"));
-        program_->update(to_ifindex, ebpf::encode_fields(to_ifindex.key, {{{"port", port}}}, "port map"),
-                         ebpf::encode_fields(to_ifindex.value, {{{"ifindex", ifindex}}}, "port map"));
+        program_->maps().write_entries(maps_.layouts, ebpf::port_map_entries({{static_cast<std::uint16_t>(port), ifindex}}));
         open_capture(port, peer);
       }
     } catch (const std::exception& e) {
