@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "identifier.h"
 #include "deploy_state.h"
 #include "error.h"
 #include "task_change.h"
@@ -19,16 +20,18 @@ struct TaskArgs {
   std::string state_dir;
   std::string sdk = kDefaultSdk;
   bool dry_run = false;
+  std::string name;
 };
 }  // namespace
 
 void add_task(CLI::App& app, Runner& run) {
   auto args = std::make_shared<TaskArgs>();
   auto* cmd = app.add_subcommand("task", "Apply a changed tasks file to a deployed switch with rule edits only (no reprogramming)");
-  cmd->add_option("--target", args->target, "agilio or bmv2")->required()->check(CLI::IsMember({"agilio", "bmv2"}));
+  cmd->add_option("--target", args->target, "agilio, bmv2 or ebpf")->required()->check(CLI::IsMember({"agilio", "bmv2", "ebpf"}));
   cmd->add_option("--tasks", args->tasks, "the new tasks file (same schema as render/simulate)")->required();
   cmd->add_option("--rte", args->rte,
                   "agilio: RTE HOST:PORT (default 127.0.0.1:20206); bmv2: Thrift HOST:PORT (default 127.0.0.1:9090)");
+  cmd->add_option("--name", args->name, "ebpf: the switch's deploy --name (default ebpf)");
   cmd->add_flag("--dry-run", args->dry_run, "print the changes and every command, execute nothing");
   cmd->add_option("--state-dir", args->state_dir, "where deploy recorded the switch (default as for deploy)");
   cmd->add_option("--sdk", args->sdk, "agilio: Netronome SDK directory (rtecli in SDK/p4/bin or SDK/bin)")->capture_default_str();
@@ -38,8 +41,18 @@ void add_task(CLI::App& app, Runner& run) {
       TaskOptions o;
       o.target = parse_target(args->target, "--target");
       o.tasks_file = args->tasks;
-      const std::uint16_t default_port = o.target == DeployTarget::agilio ? kRteDefaultPort : kBmv2DefaultThriftPort;
-      o.endpoint = parse_endpoint(args->rte.empty() ? fmt::format("127.0.0.1:{}", default_port) : args->rte, default_port, "--rte");
+      if (o.target == DeployTarget::ebpf) {
+        // The switch is this host, known by its deploy --name.
+        if (!args->rte.empty()) throw InputError("--rte: not used with --target ebpf (give --name)");
+        const std::string name = args->name.empty() ? "ebpf" : args->name;
+        require_code_identifier(name, "--name", "--name");
+        o.endpoint = Endpoint{name, 0};
+      } else {
+        if (!args->name.empty()) throw InputError("--name: only for --target ebpf");
+        const std::uint16_t default_port = o.target == DeployTarget::agilio ? kRteDefaultPort : kBmv2DefaultThriftPort;
+        o.endpoint =
+            parse_endpoint(args->rte.empty() ? fmt::format("127.0.0.1:{}", default_port) : args->rte, default_port, "--rte");
+      }
       o.state_root = args->state_dir.empty() ? default_state_root() : std::filesystem::path(args->state_dir);
       o.sdk = args->sdk;
       o.dry_run = args->dry_run;

@@ -139,8 +139,11 @@ void compile_program(ProcessRunner& runner, const fs::path& source, const fs::pa
                                    r.out, r.err));
 }
 
-MapsFile load_maps_file(const fs::path& file) {
-  const JsonDocument doc = JsonDocument::load(file);
+MapsFile load_maps_file(const fs::path& file) { return parse_maps_file(read_text_file(file), file.string()); }
+
+MapsFile parse_maps_file(const std::string& text, const std::string& origin) {
+  const fs::path file = origin;
+  const JsonDocument doc = JsonDocument::parse(text, origin);
   const JsonField root = doc.root();
   if (root.at("format").as_string() != "edgep4.ebpf-maps/1")
     root.at("format").fail("not an edgep4 eBPF maps file of format edgep4.ebpf-maps/1");

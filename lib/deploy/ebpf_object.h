@@ -33,6 +33,7 @@ struct MapsFile {
   std::uint16_t udp_port = 0;
 };
 MapsFile load_maps_file(const std::filesystem::path& file);  // InputError naming file and field
+MapsFile parse_maps_file(const std::string& text, const std::string& origin);
 
 struct TestRunResult {
   std::uint32_t retval = 0;        // TC_ACT_*

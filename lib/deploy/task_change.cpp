@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "bmv2_cli.h"
+#include "ebpf_task_plan.h"
 #include "deploy_state.h"
 #include "deploy_targets.h"
 #include "json_input.h"
@@ -40,7 +41,9 @@ std::string first_difference(const std::string& a, const std::string& b) {
 RenderedProgram render_for(const TaskOptions& o) {
   RenderRequest req;
   req.tasks_file = o.tasks_file;
-  req.target = o.target == DeployTarget::agilio ? RenderTarget::agilio : RenderTarget::bmv2;
+  req.target = o.target == DeployTarget::agilio ? RenderTarget::agilio
+               : o.target == DeployTarget::bmv2   ? RenderTarget::bmv2
+                                                  : RenderTarget::ebpf;
   return render_program(req);
 }
 
@@ -54,6 +57,7 @@ const std::string& file_of(const RenderedProgram& p, const std::string& name) {
 void check_same_program(const TaskOptions& o, const RenderedProgram& next, const fs::path& deployed_rendered) {
   std::vector<std::string> sources = {"main.p4"};
   if (o.target == DeployTarget::agilio) sources.push_back("plugin.c");
+  if (o.target == DeployTarget::ebpf) sources = {std::string(ebpf::kProgramFile)};
   for (const auto& name : sources) {
     const std::string deployed = read_text_file(deployed_rendered / name);
     const std::string& wanted = file_of(next, name);
@@ -343,6 +347,44 @@ std::size_t task_bmv2(const TaskOptions& o, ProcessRunner& runner, std::ostream&
   return finish(o, runner, log, state, record, next, plan.changes.size(), "Thrift");
 }
 
+// eBPF: map writes through the pins the deployment recorded.
+std::size_t task_ebpf(const TaskOptions& o, ProcessRunner& runner, std::ostream& log, SwitchState& state,
+                      const DeploymentRecord& record, const RenderedProgram& next) {
+  const auto maps_file = ebpf::parse_maps_file(file_of(next, std::string(ebpf::kMapsFile)), o.tasks_file.string());
+  const fs::path pins = record.ebpf.is_object() ? fs::path(record.ebpf.value("pin_dir", std::string())) : fs::path();
+  if (pins.empty())
+    throw InputError(fmt::format("the recorded eBPF deployment of '{}' names no pin directory: deploy again",
+                                 record.switch_name));
+  auto maps = ebpf::MapSet::open_pinned(pins, maps_file.layouts);
+  const auto plan = ebpf::plan_map_changes(maps, maps_file.layouts, maps_file.entries);
+  if (!announce_plan(o, log, record, "ebpf", "pinned maps of", plan)) return 0;
+  if (!runner.executes()) {
+    log << "-- dry run complete: nothing was executed\n";
+    return 0;
+  }
+  state.begin();
+  log << "-- apply\n";
+  try {
+    ebpf::apply_map_changes(maps, maps_file.layouts, plan);
+  } catch (const std::exception&) {
+    state.discard();
+    throw;
+  }
+  log << "-- verify\n";
+  const auto diffs = ebpf::verify_map_state(maps, maps_file.layouts, maps_file.entries);
+  if (!diffs.empty()) {
+    log << "-- rollback\n";
+    const auto problems = ebpf::undo_map_changes(maps, maps_file.layouts, plan);
+    state.discard();
+    throw RuntimeError(fmt::format(
+        "step 'verify' failed: {} difference{} after the changes:\n  {}\n{}", diffs.size(), diffs.size() == 1 ? "" : "s",
+        fmt::join(diffs, "\n  "),
+        problems.empty() ? fmt::format("rolled back: {} changes undone", plan.size())
+                         : fmt::format("ROLLBACK INCOMPLETE:\n  {}", fmt::join(problems, "\n  "))));
+  }
+  return finish(o, runner, log, state, record, next, plan.size(), "eBPF switch");
+}
+
 }  // namespace
 
 std::size_t run_task(const TaskOptions& o, ProcessRunner& runner, std::ostream& log) {
@@ -361,6 +403,7 @@ std::size_t run_task(const TaskOptions& o, ProcessRunner& runner, std::ostream& 
   }
   check_same_program(o, next, state.current_dir() / "rendered");
   if (o.target == DeployTarget::agilio) return task_agilio(o, runner, log, state, *record, next);
+  if (o.target == DeployTarget::ebpf) return task_ebpf(o, runner, log, state, *record, next);
   return task_bmv2(o, runner, log, state, *record, next);
 }
 
