@@ -23,6 +23,7 @@
 
 #include <fmt/format.h>
 
+#include "bmv2_files.h"
 #include "ebpf_object.h"
 #include "error.h"
 #include "frame.h"
