@@ -5,3 +5,5 @@ foreach(src ${EDGEP4_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE edgep4lib PkgConfig::PCAP)
 endforeach()
+# ebpf_bench renders the shipped examples.
+target_compile_definitions(ebpf_bench PRIVATE EDGEP4_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -230,6 +230,9 @@ class EbpfDeployment : public TargetDeployment {
               for (const auto& p : ports_) {
                 const unsigned ifindex = ::if_nametoindex(p.name.c_str());
                 if (ifindex == 0) throw StepFailure("reach", fmt::format("no interface {} (port {})", p.name, p.port));
+                if (ifindex >= ebpf::kIfindexLimit)
+                  throw StepFailure("reach", fmt::format("{} has ifindex {}; the program finds ports by ifindex below {}",
+                                                         p.name, ifindex, ebpf::kIfindexLimit));
                 const std::uint32_t there = ebpf::tc_attached_program(ifindex);
                 if (there != 0 && there != previous_id)
                   throw StepFailure("reach", fmt::format("{} already runs BPF program id {} at tc ingress, which edgep4 "

@@ -267,11 +267,17 @@ void LoadedProgram::check_layouts(const std::vector<MapLayout>& layouts) const {
 }
 
 void MapSet::update(const MapLayout& map, std::span<const std::uint8_t> key, std::span<const std::uint8_t> value) {
+  // The kernel reads key_size and value_size bytes whatever the buffers hold.
+  if (key.size() != map.key_size || value.size() != map.value_size)
+    throw RuntimeError(fmt::format("map {}: a {}-byte key and {}-byte value for a map of {} and {} bytes", map.name,
+                                   key.size(), value.size(), map.key_size, map.value_size));
   if (bpf_map_update_elem(fd(map.name), key.data(), value.data(), BPF_ANY) != 0)
     throw RuntimeError(fmt::format("writing map {} key {} failed: {}", map.name, hex(key), errno_text(errno)));
 }
 
 std::optional<std::vector<std::uint8_t>> MapSet::lookup(const MapLayout& map, std::span<const std::uint8_t> key) const {
+  if (key.size() != map.key_size)
+    throw RuntimeError(fmt::format("map {}: a {}-byte key for a map of {}-byte keys", map.name, key.size(), map.key_size));
   const std::size_t per_cpu = (map.value_size + 7) / 8 * 8;
   std::vector<std::uint8_t> value(map.kind == MapKind::percpu_array ? per_cpu * possible_cpus() : map.value_size);
   if (bpf_map_lookup_elem(fd(map.name), key.data(), value.data()) != 0) {
@@ -282,6 +288,8 @@ std::optional<std::vector<std::uint8_t>> MapSet::lookup(const MapLayout& map, st
 }
 
 bool MapSet::erase(const MapLayout& map, std::span<const std::uint8_t> key) {
+  if (key.size() != map.key_size)
+    throw RuntimeError(fmt::format("map {}: a {}-byte key for a map of {}-byte keys", map.name, key.size(), map.key_size));
   if (bpf_map_delete_elem(fd(map.name), key.data()) == 0) return true;
   if (errno == ENOENT) return false;
   throw RuntimeError(fmt::format("deleting map {} key {} failed: {}", map.name, hex(key), errno_text(errno)));

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -19,9 +20,10 @@ using wire::TaskKind;
 
 namespace {
 
-// The largest port table any configuration needs: ports are 16-bit numbers but a host has
-// few interfaces.
-constexpr std::size_t kPortMapEntries = 256;
+// Ports are 16-bit numbers; interface indexes are looked up below kIfindexLimit. These maps are
+// arrays, not hash maps: the verifier inlines an array lookup (a bounds check and an add),
+// where a hash lookup costs a hash and a bucket walk, ~15 ns each on the benchmark machine.
+constexpr std::size_t kPortMapEntries = 65536;
 constexpr std::size_t kTaskPortEntries = 1024;  // as the P4 task_binding_port table
 
 struct FieldSpec {
@@ -45,6 +47,14 @@ std::vector<MapField> lay_out(const std::vector<FieldSpec>& specs, unsigned& siz
     align = std::max(align, a);
   }
   size = (offset + align - 1) / align * align;
+  // The tail padding as named fields: every byte of a key or value is then some field's, so
+  // what the control plane encodes is exactly value_size bytes and compares byte for byte.
+  for (unsigned pad = 0; offset < size; ++pad) {
+    unsigned bytes = 8;
+    while (bytes > size - offset || offset % bytes != 0) bytes /= 2;
+    out.push_back({fmt::format("tail_pad{}", pad), offset, bytes, false, false, true});
+    offset += bytes;
+  }
   return out;
 }
 
@@ -117,9 +127,12 @@ std::string_view map_kind_bpf_type(MapKind k) {
 
 std::vector<MapLayout> map_layouts(const TaskConfig& config, std::size_t pose_table_size) {
   const std::size_t bindings = std::max<std::size_t>(config.bindings.size(), 1);
-  const std::vector<FieldSpec> binding_value = {{"heartbeat_ns", 8},  {"valid", 4},         {"binding", 4},
-                                                {"kind", 4},          {"threshold", 4},     {"force_buttons", 4},
-                                                {"fsr_threshold", 4}, {"grip_ok_threshold", 4}, {"clone_port", 4}};
+  // port_bound (task_binding only): some binding of this task id is port-specific, so the
+  // (task id, port) hash map is looked up first; without one that lookup is skipped.
+  const std::vector<FieldSpec> binding_value = {{"heartbeat_ns", 8},      {"valid", 4},      {"binding", 4},
+                                                {"kind", 4},              {"threshold", 4},  {"force_buttons", 4},
+                                                {"fsr_threshold", 4},     {"grip_ok_threshold", 4}, {"clone_port", 4},
+                                                {"port_bound", 4}};
   auto binding_layout = [&](std::string_view name, MapKind kind, std::size_t entries, const std::vector<FieldSpec>& key,
                             std::string key_type, std::string description) {
     return layout(name, kind, entries, std::move(key_type), key, "binding_value", binding_value, std::move(description));
@@ -127,10 +140,11 @@ std::vector<MapLayout> map_layouts(const TaskConfig& config, std::size_t pose_ta
   std::vector<MapLayout> out;
   out.push_back(layout(kSettingsMap, MapKind::array, 1, "settings_key", {{"index", 4}}, "settings_value",
                        {{"unknown_tid_forward", 4}}, "what an unknown TID gets: 1 forward, 0 drop (unknown_tid)"));
-  out.push_back(layout(kRouteMap, MapKind::hash, kPortMapEntries, "route_key", {{"in_port", 4}}, "route_value",
-                       {{"out_port", 4}}, "forwarding: ingress port -> egress port; no entry drops (model: rules::route)"));
+  out.push_back(layout(kRouteMap, MapKind::array, kPortMapEntries, "route_key", {{"in_port", 4}}, "route_value",
+                       {{"valid", 4}, {"out_port", 4}},
+                       "forwarding: ingress port -> egress port; valid = 0 drops (model: rules::route)"));
   out.push_back(binding_layout(kTaskMap, MapKind::array, std::size_t{wire::kTaskIdMask} + 1, {{"task_id", 4}},
-                               "task_key", "bind_task by task id (valid = 0: unknown TID)"));
+                               "task_key", "bind_task by task id (valid = 0: no task-id-only binding)"));
   out.push_back(binding_layout(kTaskPortMap, MapKind::hash, kTaskPortEntries, {{"task_id", 2}, {"port", 2}},
                                "task_port_key", "bind_task by (task id, ingress port), looked up first"));
   out.push_back(layout(kPoseMap, MapKind::hash, pose_table_size, "pose_key",
@@ -156,10 +170,12 @@ std::vector<MapLayout> map_layouts(const TaskConfig& config, std::size_t pose_ta
                         {"b2", 2},
                         {"pad", 2, false, false, true}},
                        "per-binding tremor state: the last forwarded frame and its ingress time"));
-  out.push_back(layout(kPortOfIfindexMap, MapKind::hash, kPortMapEntries, "ifindex_key", {{"ifindex", 4}}, "port_value",
-                       {{"port", 4}}, "ingress interface -> switch port (deploy -i PORT=IFACE)", MapFiller::deploy));
-  out.push_back(layout(kIfindexOfPortMap, MapKind::hash, kPortMapEntries, "port_key", {{"port", 4}}, "ifindex_value",
-                       {{"ifindex", 4}}, "switch port -> egress interface (deploy -i PORT=IFACE)", MapFiller::deploy));
+  out.push_back(layout(kPortOfIfindexMap, MapKind::array, kIfindexLimit, "ifindex_key", {{"ifindex", 4}}, "port_value",
+                       {{"valid", 4}, {"port", 4}}, "ingress interface -> switch port (deploy -i PORT@IFACE)",
+                       MapFiller::deploy));
+  out.push_back(layout(kIfindexOfPortMap, MapKind::array, kPortMapEntries, "port_key", {{"port", 4}}, "ifindex_value",
+                       {{"ifindex", 4}}, "switch port -> egress interface, 0 = none (deploy -i PORT@IFACE)",
+                       MapFiller::deploy));
   out.push_back(layout(kReasonCountMap, MapKind::percpu_array, kReasonCount, "reason_key", {{"reason", 4}},
                        "reason_value", {{"frames", 8}}, "frames per decision reason (model: Reason), per CPU",
                        MapFiller::program));
@@ -182,7 +198,10 @@ std::vector<MapEntry> config_map_entries(const TaskConfig& c) {
   out.push_back({std::string(kSettingsMap), {{"index", 0}},
                  {{"unknown_tid_forward", c.unknown_tid == UnknownTidAction::forward ? 1 : 0}}});
   for (const auto& r : c.forwarding)
-    out.push_back({std::string(kRouteMap), {{"in_port", r.in_port}}, {{"out_port", r.out_port}}});
+    out.push_back({std::string(kRouteMap), {{"in_port", r.in_port}}, {{"valid", 1}, {"out_port", r.out_port}}});
+  std::set<std::uint16_t> port_bound;
+  for (const auto& b : c.bindings)
+    if (b.ingress_port) port_bound.insert(b.task_id);
   for (std::size_t i = 0; i < c.bindings.size(); ++i) {
     const TaskBinding& b = c.bindings[i];
     MapEntry e;
@@ -202,8 +221,19 @@ std::vector<MapEntry> config_map_entries(const TaskConfig& c) {
                {"force_buttons", tremor && b.tremor.force_on_button_change ? 1 : 0},
                {"fsr_threshold", pose ? b.pose.fsr_threshold : 0},
                {"grip_ok_threshold", pose ? b.pose.grip_ok_threshold : 0},
-               {"clone_port", pose ? b.pose.robot_port : 0}};
+               {"clone_port", pose ? b.pose.robot_port : 0},
+               {"port_bound", !b.ingress_port && port_bound.count(b.task_id) ? 1 : 0}};
     out.push_back(std::move(e));
+  }
+  // A task id bound only on some ports: its task_binding entry just sends the lookup on.
+  for (std::uint16_t id : port_bound) {
+    const bool has_plain = std::any_of(c.bindings.begin(), c.bindings.end(),
+                                       [&](const TaskBinding& b) { return b.task_id == id && !b.ingress_port; });
+    if (has_plain) continue;
+    out.push_back({std::string(kTaskMap),
+                   {{"task_id", id}},
+                   {{"heartbeat_ns", 0}, {"valid", 0}, {"binding", 0}, {"kind", 0}, {"threshold", 0}, {"force_buttons", 0},
+                    {"fsr_threshold", 0}, {"grip_ok_threshold", 0}, {"clone_port", 0}, {"port_bound", 1}}});
   }
   // Tremor state starts empty: deploy writes these zeros, like simple_switch_CLI's register_reset.
   for (std::size_t i = 0; i < c.bindings.size(); ++i)
@@ -216,7 +246,7 @@ std::vector<MapEntry> config_map_entries(const TaskConfig& c) {
 std::vector<MapEntry> port_map_entries(const std::vector<PortInterface>& ports) {
   std::vector<MapEntry> out;
   for (const auto& p : ports) {
-    out.push_back({std::string(kPortOfIfindexMap), {{"ifindex", p.ifindex}}, {{"port", p.port}}});
+    out.push_back({std::string(kPortOfIfindexMap), {{"ifindex", p.ifindex}}, {{"valid", 1}, {"port", p.port}}});
     out.push_back({std::string(kIfindexOfPortMap), {{"port", p.port}}, {{"ifindex", p.ifindex}}});
   }
   return out;

@@ -57,6 +57,10 @@ inline constexpr std::string_view kIfindexOfPortMap = "ifindex_of_port";
 inline constexpr std::string_view kReasonCountMap = "reason_count";
 inline constexpr std::string_view kScanScratchMap = "scan_scratch";
 
+// Interfaces are found by ifindex in an array of this size: deploy refuses an interface whose
+// ifindex is not below it (a host that made and removed 65 536 interfaces since boot).
+inline constexpr std::size_t kIfindexLimit = 65536;
+
 // The program's section and function name (tc classifier, attached at clsact ingress).
 inline constexpr std::string_view kProgramName = "edgep4_ingress";
 inline constexpr std::string_view kProgramFile = "edgep4.bpf.c";

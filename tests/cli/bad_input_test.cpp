@@ -335,7 +335,7 @@ TEST(Interrupts, SigtermDuringSimulateLeavesNoTemporaries) {
 TEST(Help, MarksRequiredShowsChoicesAndEndsWithAnExample) {
   const auto r = run_edgep4({"render", "--help"});
   ASSERT_EQ(r.exit_code, 0);
-  EXPECT_NE(r.out.find("{agilio,bmv2}"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("{agilio,bmv2,ebpf}"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Example:\n  edgep4 render "), std::string::npos) << r.out;
   const auto s = run_edgep4({"synth", "operator", "--help"});
   EXPECT_NE(s.out.find("REQUIRED"), std::string::npos) << s.out;

@@ -28,7 +28,7 @@ using edgep4::testing::slurp;
 using edgep4::testing::source_path;
 using edgep4::testing::write_text;
 
-const char* const kTargets[] = {"agilio", "bmv2"};
+const char* const kTargets[] = {"agilio", "bmv2", "ebpf"};
 
 // The program's files. The output layer's own manifest (.edgep4-output.json) is left out:
 // tests/base/output_file_test.cpp and tests/cli/bad_input_test.cpp hold what it does.
@@ -117,10 +117,11 @@ TEST_P(RenderTarget, WritesTheFilesOfItsTarget) {
   Workspace ws(fixture());
   const auto r = ws.render(GetParam(), "out");
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string target = GetParam();
   const std::set<std::string> expected =
-      std::string(GetParam()) == "agilio"
-          ? std::set<std::string>{"main.p4", "plugin.c", "user_config.json", "edgep4.lua", "manifest.json"}
-          : std::set<std::string>{"main.p4", "runtime.json", "commands.txt", "edgep4.lua", "manifest.json"};
+      target == "agilio" ? std::set<std::string>{"main.p4", "plugin.c", "user_config.json", "edgep4.lua", "manifest.json"}
+      : target == "bmv2" ? std::set<std::string>{"main.p4", "runtime.json", "commands.txt", "edgep4.lua", "manifest.json"}
+                         : std::set<std::string>{"edgep4.bpf.c", "maps.json", "edgep4.lua", "manifest.json"};
   EXPECT_EQ(files_in(ws / "out"), expected);
   for (const auto& name : expected) EXPECT_NE(r.out.find(name), std::string::npos) << r.out;
 }
@@ -401,7 +402,7 @@ TEST_P(RenderBadInput, ExitsWithTwoAndWritesNothing) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, RenderBadInput,
     ::testing::Values(
-        BadInput{"unknown_target", nullptr, "tofino", "--target: tofino not in {agilio,bmv2}"},
+        BadInput{"unknown_target", nullptr, "tofino", "--target: tofino not in {agilio,bmv2,ebpf}"},
         BadInput{"tid_bound_twice",
                  [](nlohmann::json& t) { t["bindings"][3]["tid"] = 2; },
                  "bmv2", "TID 2 is already bound"},

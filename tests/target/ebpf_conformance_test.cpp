@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <optional>
 #include <map>
 #include <set>
 #include <string>
@@ -199,6 +200,53 @@ TEST(EbpfConformance, HeartbeatOnTheProgramClock) {
   expect_same_as_model(model, run, 15, wire::kDefaultUdpPort);
   expect_reasons(model, {"first_packet", "heartbeat", "below_threshold"});
 }
+
+// The verifier gate: every tasks file the P4 compile gate renders, and the largest array the
+// wire format carries (16x16, 32 641 table entries), rendered for eBPF, compiled with -Werror
+// and accepted by this kernel's verifier.
+class EbpfVerifierGate : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EbpfVerifierGate, RenderedProgramLoads) {
+  EDGEP4_REQUIRE_EBPF();
+  ScratchDir dir;
+  fs::path tasks;
+  std::optional<TargetWorkspace> ws;  // the gate's files name tables a workspace generates
+  if (GetParam() == "examples/tasks-16x16.json") {
+    // Its table (8 MB) is not shipped: made beside a copy, as the README does.
+    const auto g = run_edgep4({"gen-table", "--geometry", source_path("examples/fsr-16x16.json").string(), "-o",
+                               (dir.path() / "fsr-16x16.table.json").string()});
+    ASSERT_EQ(g.exit_code, 0) << g.err;
+    tasks = dir.path() / "tasks.json";
+    fs::copy_file(source_path(GetParam()), tasks);
+  } else {
+    ws.emplace(GetParam());
+    tasks = ws->tasks();
+  }
+  const auto out = dir.path() / "rendered";
+  const auto r = run_edgep4({"render", "--tasks", tasks.string(), "--target", "ebpf", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  SystemProcessRunner runner;
+  ebpf::compile_program(runner, out / std::string(ebpf::kProgramFile), dir.path() / "edgep4.bpf.o");
+  const auto maps = ebpf::load_maps_file(out / std::string(ebpf::kMapsFile));
+  ebpf::LoadedProgram program(dir.path() / "edgep4.bpf.o");
+  program.check_layouts(maps.layouts);
+  program.maps().write_entries(maps.layouts, maps.entries);
+  EXPECT_EQ(program.maps().verify_entries(maps.layouts, maps.entries), std::vector<std::string>{});
+}
+
+std::vector<std::string> verifier_gate_files() {
+  auto files = gate_task_files();
+  files.push_back("examples/tasks-16x16.json");
+  return files;
+}
+
+INSTANTIATE_TEST_SUITE_P(TasksFiles, EbpfVerifierGate, ::testing::ValuesIn(verifier_gate_files()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           std::string name = std::filesystem::path(info.param).stem().string();
+                           for (char& c : name)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace edgep4::testing
