@@ -122,7 +122,7 @@ local telemetry = {
     field = field("uint16", "edgep4.telemetry.flags", "flags", nil, nil, "bits 15..12 version, 11..8 clock, 7..4 task kind, 3..0 flags"),
     children = {
       field("uint16", "edgep4.telemetry.flags.version", "version", nil, 0xF000),
-      field("uint16", "edgep4.telemetry.flags.clock", "clock", { [0] = "unstated", [1] = "ns", [2] = "bmv2_us", [3] = "agilio_mac", }, 0x0F00),
+      field("uint16", "edgep4.telemetry.flags.clock", "clock", { [0] = "unstated", [1] = "ns", [2] = "bmv2_us", [3] = "agilio_mac", [4] = "linux_mono", }, 0x0F00),
       field("uint16", "edgep4.telemetry.flags.task_kind", "task kind", { [0] = "forward", [1] = "pose_correction", [2] = "tremor_suppression", }, 0x00F0),
       field("uint16", "edgep4.telemetry.flags.clone", "pose-correction clone", nil, 0x0001),
       field("uint16", "edgep4.telemetry.flags.forced_buttons", "forwarded: buttons changed", nil, 0x0002),
