@@ -12,6 +12,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "ebpf_switch.h"
 #include "p4_tools.h"
 #include "test_support.h"
 
@@ -90,6 +91,8 @@ TEST(Readme, EveryCommandRunsAsWrittenAndItsSampleOutputIsReal) {
     if (const auto t = find_p4_tool(tool); !t.path) bmv2_runs = false, bmv2_why = t.problem;
   if (bmv2_runs && ::geteuid() != 0) bmv2_runs = false, bmv2_why = "not root";
   if (!bmv2_runs && p4_tools_expected()) ADD_FAILURE() << "README's BMv2 section cannot run: " << bmv2_why;
+  // ```sh ebpf blocks load the eBPF program into this kernel: they need root and clang.
+  const std::string ebpf_why = ebpf_unavailable_reason();
   std::string last_command;
   CommandRun last;
   int commands = 0, samples = 0;
@@ -100,7 +103,12 @@ TEST(Readme, EveryCommandRunsAsWrittenAndItsSampleOutputIsReal) {
       skipping = true;
       continue;
     }
-    if (block.lang == "sh" || block.lang == "sh bmv2") {
+    if (block.lang == "sh ebpf" && !ebpf_why.empty()) {
+      std::cout << "README eBPF block skipped: " << ebpf_why << "\n";
+      skipping = true;
+      continue;
+    }
+    if (block.lang == "sh" || block.lang == "sh bmv2" || block.lang == "sh ebpf") {
       skipping = false;
       for (const auto& command : block.lines) {
         if (command.empty() || command.rfind("scripts/", 0) == 0) continue;  // the set-up itself: CI runs it
