@@ -90,8 +90,11 @@ void add_deploy(CLI::App& app, Runner& run) {
       o.interfaces = args->interfaces;
       o.p4c_flags = args->p4c_flags;
       o.unload = args->unload;
-      o.bpf_pin_root = args->pin_root;
+      // Recorded in the deployment: absolute, so `task` and unload find the pins from anywhere.
+      o.bpf_pin_root = std::filesystem::absolute(args->pin_root).lexically_normal();
       if (o.unload && o.target != DeployTarget::ebpf) throw InputError("--unload: only for --target ebpf");
+      if (o.target == DeployTarget::ebpf && !args->inventory.empty())
+        throw InputError("--inventory: not for --target ebpf (an eBPF switch is this host; deploy on each host)");
       o.ready_timeout = seconds(args->ready_timeout_s, "--ready-timeout");
       o.connect_timeout = seconds(args->connect_timeout_s, "--connect-timeout");
 

@@ -27,6 +27,9 @@ std::vector<InventorySwitch> load_inventory(const fs::path& file, std::optional<
     if (!names.insert(sw.name).second) s.at("name").fail("two switches with this name");
     const auto target_field = s.at("target");
     sw.target = parse_target(target_field.as_string(), fmt::format("{}: field '{}'", file.string(), target_field.path()));
+    if (sw.target == DeployTarget::ebpf)
+      target_field.fail("an inventory deploys remote switches; an eBPF switch is this host: edgep4 deploy --target "
+                        "ebpf --dir DIR -i PORT@IFACE ... on each host");
     if (only && sw.target != *only)
       target_field.fail(fmt::format("this inventory entry is for {}, but the command says --target {}",
                                     target_name(sw.target), target_name(*only)));

@@ -275,10 +275,13 @@ TEST(RenderTableMemory, RefusesAPoseTableLargerThanTheTargetHolds) {
       EXPECT_NE(r.err.find(m), std::string::npos) << m << "\n" << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(fs::exists(ws / "out"));
-    // Exactly the entries is enough; main.p4 then declares no more than the target holds.
+    // Exactly the entries is enough; the program then declares no more than the target holds.
     const auto fits = ws.render(target, "fits", {"--pose-table-capacity", "106"});
     ASSERT_EQ(fits.exit_code, 0) << fits.err;
-    EXPECT_NE(slurp(ws / "fits" / "main.p4").find("        size = 106;\n"), std::string::npos);
+    if (target == "ebpf")
+      EXPECT_NE(slurp(ws / "fits" / "edgep4.bpf.c").find("    __uint(max_entries, 106);\n    __type(key, struct pose_key);"), std::string::npos);
+    else
+      EXPECT_NE(slurp(ws / "fits" / "main.p4").find("        size = 106;\n"), std::string::npos);
   }
   EXPECT_EQ(run_edgep4({"render", "--tasks", "t.json", "--target", "bmv2", "-o", "x", "--pose-table-capacity", "0"})
                 .exit_code,

@@ -119,8 +119,8 @@
 #define POSE_correct 0
 #define POSE_grip_ok 1
 #define POSE_no_tool 2
-// Frames with more bytes after the UDP datagram than this (a jumbo frame's IPv4 tail) are
-// routed without telemetry rather than moved byte by byte (README, eBPF limits).
+// Frames with more bytes after the UDP datagram than this (only a jumbo frame's IPv4 tail can
+// be longer) are dropped rather than moved in more chunks (docs/ebpf.md).
 #define MAX_TAIL_BYTES 1536
 
 // ---------------------------------------------------------------------------------------
