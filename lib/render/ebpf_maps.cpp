@@ -398,6 +398,9 @@ nlohmann::json ebpf_template_data(const TaskConfig& c, std::size_t pose_table_si
   const nlohmann::json carrier = {
       {"ether_type", field_offset(EthernetField::ether_type)},
       {"vlan_ether_type", field_bit_offset(VlanField::ether_type) / 8},
+      // The first byte of an IPv4 header without options: version and IHL.
+      {"ipv4_version_ihl", fmt::format("0x{:02X}", (unsigned{kIpv4Version} << field_bits(Ipv4Field::ihl)) |
+                                                       (kIpv4MinHeaderBytes / kIpv4HeaderWordBytes))},
       {"ipv4_total_len", field_offset(Ipv4Field::total_len)},
       {"ipv4_fragment_word", fragment_word_bit / 8},
       {"ipv4_fragment_mask", fmt::format("0x{:04X}", (1u << (16 - mf_bit)) - 1)},
