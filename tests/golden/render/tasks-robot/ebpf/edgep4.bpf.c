@@ -28,7 +28,6 @@
 #define ETHERNET_BYTES 14
 #define VLAN_TAG_BYTES 4
 #define IPV4_HEADER_BYTES 20
-#define IPV4_IHL_WORDS 5
 #define UDP_HEADER_BYTES 8
 #define COORDINATE_BYTES 52
 #define TELEMETRY_BYTES 24
@@ -54,6 +53,7 @@
 // Carrier header offsets (lib/wire/wire_format.h field tables).
 #define ETH_TYPE_OFFSET 12
 #define VLAN_TYPE_OFFSET 2
+#define IPV4_VERSION_IHL 0x45
 #define IPV4_TOTAL_LEN_OFFSET 2
 #define IPV4_FRAGMENT_OFFSET 6
 #define IPV4_FRAGMENT_MASK 0x3FFF
@@ -455,7 +455,7 @@ static __always_inline int parse_edgep4(struct __sk_buff *skb, struct frame_info
     if (ether_type != ETHERTYPE_IPV4) return 0;
     __u8 *ip = data + l3;
     if (ip + IPV4_HEADER_BYTES + UDP_HEADER_BYTES > data_end) return 0;
-    if (ip[0] != ((4 << 4) | IPV4_IHL_WORDS)) return 0;  // IPv4, no options
+    if (ip[0] != IPV4_VERSION_IHL) return 0;  // IPv4, no options
     __u32 total = get16(ip + IPV4_TOTAL_LEN_OFFSET);
     if (total < IPV4_HEADER_BYTES + UDP_HEADER_BYTES || l3 + total > skb->len) return 0;
     if (get16(ip + IPV4_FRAGMENT_OFFSET) & IPV4_FRAGMENT_MASK) return 0;
