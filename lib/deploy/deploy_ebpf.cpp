@@ -15,6 +15,7 @@
 #include "deploy_targets.h"
 #include "ebpf_object.h"
 #include "json_input.h"
+#include "wire_format.h"
 
 namespace edgep4 {
 namespace fs = std::filesystem;
@@ -100,10 +101,26 @@ fs::path recorded_pin_dir(const std::optional<DeploymentRecord>& r) {
 void check_ebpf_inputs(const DeployOptions& o) {
   if (o.unload) return;
   const auto rendered = check_rendered_dir(o.rendered_dir, DeployTarget::ebpf);
-  ebpf::load_maps_file(rendered.file(std::string(ebpf::kMapsFile)));
   const auto ports = parse_ebpf_interfaces(o.interfaces);
   if (ports.empty())
     throw InputError("--target ebpf needs the switch ports: -i PORT@IFACE for every port, e.g. -i 0@eth1 -i 1@eth2");
+  // Every port a frame can leave on needs an interface: without one the program would drop
+  // what the model sends there (a route's out port, a pose binding's clone port).
+  const auto maps = ebpf::load_maps_file(rendered.file(std::string(ebpf::kMapsFile)));
+  auto given = [&](std::int64_t port) {
+    return std::any_of(ports.begin(), ports.end(), [&](const PortIface& p) { return p.port == port; });
+  };
+  for (const auto& e : maps.entries)
+    for (const auto& v : e.value)
+      if ((e.map == ebpf::kRouteMap && v.field == "out_port") ||
+          ((e.map == ebpf::kTaskMap || e.map == ebpf::kTaskPortMap) && v.field == "clone_port" &&
+           std::any_of(e.value.begin(), e.value.end(), [](const ebpf::FieldValue& k) {
+             return k.field == "kind" && k.value == static_cast<std::int64_t>(wire::TaskKind::pose_correction);
+           })))
+        if (!given(v.value))
+          throw InputError(fmt::format("{}: port {} is a {} but no -i {}@IFACE gives it an interface",
+                                       rendered.file(std::string(ebpf::kMapsFile)).string(), v.value,
+                                       v.field == "out_port" ? "route's out port" : "pose binding's clone port", v.value));
   if (!o.dry_run)
     for (const auto& p : ports)
       if (::if_nametoindex(p.name.c_str()) == 0)
@@ -152,7 +169,11 @@ class EbpfDeployment : public TargetDeployment {
     if (ctx.dry_run()) return {};
     // Through the pins, as `task` will find them, not through the loader's descriptors.
     const auto pinned = ebpf::MapSet::open_pinned(pin_dir_, maps_.layouts);
-    auto diffs = pinned.verify_entries(maps_.layouts, maps_.entries);
+    // Not the tremor state: once attached, the program writes it with the first command.
+    std::vector<ebpf::MapEntry> configured;
+    for (const auto& e : maps_.entries)
+      if (e.map != ebpf::kTremorMap) configured.push_back(e);
+    auto diffs = pinned.verify_entries(maps_.layouts, configured);
     const auto ports = pinned.verify_entries(maps_.layouts, ebpf::port_map_entries(port_interfaces_));
     diffs.insert(diffs.end(), ports.begin(), ports.end());
     for (const auto& i : attached_) {
@@ -172,8 +193,19 @@ class EbpfDeployment : public TargetDeployment {
     record.ebpf = {{"pin_dir", pin_dir_.string()}, {"program_id", program_id_}, {"interfaces", interfaces_json(attached_)}};
   }
 
+  // Runs after the new deployment is recorded (run_deployment commits, then asks for this
+  // line): only now may the previous one lose what a rollback would have needed, its pins
+  // and the interfaces that are no longer ports.
   std::string ok_line(const DeployContext& ctx, const std::string& summary) const override {
-    // The deployment is recorded: the previous one's pins can go now.
+    for (const auto& was : interfaces_from(ctx.previous ? ctx.previous->ebpf : nlohmann::json())) {
+      if (std::any_of(ports_.begin(), ports_.end(), [&](const PortIface& p) { return p.name == was.name; })) continue;
+      try {
+        ebpf::tc_detach(was.attachment);
+        ctx.log << fmt::format("detached the previous program from {} (no longer a port)\n", was.name);
+      } catch (const std::exception& e) {
+        ctx.log << fmt::format("# could not detach the previous program from {}: {}\n", was.name, e.what());
+      }
+    }
     if (const fs::path old = recorded_pin_dir(ctx.previous); !old.empty() && old != pin_dir_)
       ebpf::unpin_all(old, maps_.layouts);
     return fmt::format("ok: '{}' runs {} (program id {}, pinned in {}) on {}, verified ({})", o_.switch_name,
@@ -283,12 +315,9 @@ class EbpfDeployment : public TargetDeployment {
                 attached_.push_back(r);
               });
     }
-    // Interfaces the previous deployment used and this one does not: restored.
-    for (const auto& was : interfaces_from(ctx.previous ? ctx.previous->ebpf : nlohmann::json())) {
-      if (std::any_of(ports_.begin(), ports_.end(), [&](const PortIface& p) { return p.name == was.name; })) continue;
-      ctx.act(fmt::format("detach the previous program from {} (no longer a port)", was.name),
-              [&] { ebpf::tc_detach(was.attachment); });
-    }
+    for (const auto& was : interfaces_from(ctx.previous ? ctx.previous->ebpf : nlohmann::json()))
+      if (std::none_of(ports_.begin(), ports_.end(), [&](const PortIface& p) { return p.name == was.name; }))
+        ctx.dry_note(fmt::format("once verified, the previous program is detached from {} (no longer a port)", was.name));
   }
 
   const DeployOptions& o_;
@@ -314,6 +343,7 @@ DeployResult unload_ebpf(const DeployOptions& o, std::ostream& log) {
   SwitchState state(o.state_root, DeployTarget::ebpf, o.endpoint);
   const auto record = state.current_record();
   if (!record) throw InputError(fmt::format("no eBPF deployment named '{}' is recorded in {}", o.switch_name, state.dir().string()));
+  if (!o.dry_run) state.begin();  // the lock: no deploy or task of this switch meanwhile
   log << fmt::format("== unload eBPF switch '{}' (deployed {} from {}){}\n", o.switch_name, record->deployed_at,
                      record->source_dir, o.dry_run ? ", dry run: nothing is executed" : "");
   const auto layouts = ebpf::map_layouts(TaskConfig{}, 1);
@@ -340,8 +370,7 @@ DeployResult unload_ebpf(const DeployOptions& o, std::ostream& log) {
   if (!pins.empty()) ebpf::unpin_all(pins, layouts);
   std::error_code ec;
   fs::remove(pins.parent_path(), ec);  // the switch's directory, when now empty
-  state.begin();
-  fs::remove_all(state.current(), ec);
+  fs::remove_all(state.current_dir(), ec);  // current/, or the previous/ a crash left
   state.discard();
   log << fmt::format("ok: '{}' unloaded; the interfaces pass traffic to the host's stack again\n", o.switch_name);
   return DeployResult{true, "unloaded"};

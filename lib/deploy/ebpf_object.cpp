@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "error.h"
+#include "identifier.h"
 #include "json_input.h"
 
 namespace edgep4::ebpf {
@@ -47,9 +48,12 @@ class LibbpfLog {
  public:
   LibbpfLog() : lock_(g_log_mutex) {
     g_log = &text_;
-    libbpf_set_print(collect_libbpf_output);
+    previous_ = libbpf_set_print(collect_libbpf_output);
   }
-  ~LibbpfLog() { g_log = nullptr; }
+  ~LibbpfLog() {
+    libbpf_set_print(previous_);
+    g_log = nullptr;
+  }
   // The last `lines` lines: a verifier log is long, its reason is at the end.
   std::string tail(std::size_t lines = 25) const {
     std::size_t at = text_.size(), seen = 0;
@@ -67,6 +71,7 @@ class LibbpfLog {
  private:
   std::lock_guard<std::mutex> lock_;
   std::string text_;
+  libbpf_print_fn_t previous_ = nullptr;
 };
 
 std::string errno_text(int err) { return std::strerror(err < 0 ? -err : err); }
@@ -153,6 +158,10 @@ MapsFile parse_maps_file(const std::string& text, const std::string& origin) {
   for (const auto& m : root.at("maps").items()) {
     MapLayout l;
     l.name = m.at("name").as_string();
+    // The name becomes a pin path under the pin directory: a plain identifier, as the kernel
+    // keeps (15 characters), never a path.
+    if (!is_code_identifier(l.name) || l.name.size() > 15)
+      m.at("name").fail("not a map name (a plain identifier of at most 15 characters)");
     l.kind = kind_from_name(m.at("type"));
     l.max_entries = static_cast<std::size_t>(m.at("max_entries").as_int(1, 0xFFFFFFFF));
     l.key_size = static_cast<unsigned>(m.at("key_size").as_int(1, 512));
@@ -242,10 +251,6 @@ MapSet MapSet::open_pinned(const fs::path& dir, const std::vector<MapLayout>& la
 }
 
 void MapSet::add(std::string name, int fd, bool owned) { maps_.push_back({std::move(name), fd, owned}); }
-
-bool MapSet::has(std::string_view name) const {
-  return std::any_of(maps_.begin(), maps_.end(), [&](const Map& m) { return m.name == name; });
-}
 
 int MapSet::fd(std::string_view name) const {
   for (const auto& m : maps_)
@@ -351,13 +356,6 @@ std::vector<std::string> MapSet::verify_entries(const std::vector<MapLayout>& la
   return diffs;
 }
 
-std::optional<MapEntry> MapSet::current(const MapLayout& map, const MapEntry& entry) const {
-  const auto key = encode_fields(map.key, entry.key, "map " + entry.map + " key");
-  const auto value = lookup(map, key);
-  if (!value) return std::nullopt;
-  return MapEntry{entry.map, entry.key, decode_fields(map.value, *value)};
-}
-
 TestRunResult LoadedProgram::test_run(std::span<const std::uint8_t> frame, std::uint32_t ingress_ifindex,
                                       std::uint32_t repeat) const {
   return test_run_program(program_fd(), frame, ingress_ifindex, repeat);
@@ -443,6 +441,26 @@ std::uint32_t tc_attached_program(std::uint32_t ifindex, std::uint32_t handle, s
   return opts.prog_id;
 }
 
+namespace {
+// Whether the interface's clsact qdisc holds any filter, ingress or egress (libbpf queries one
+// filter by handle and priority, not the list: iproute2's tc lists them). When tc cannot
+// tell, the answer is yes, so nothing unknown is removed.
+bool clsact_holds_filters(std::uint32_t ifindex) {
+  char name[IF_NAMESIZE] = {};
+  if (!::if_indextoname(ifindex, name)) return true;
+  for (const char* hook : {"ingress", "egress"}) {
+    const std::string command = fmt::format("tc filter show dev {} {} 2>/dev/null", name, hook);
+    std::FILE* p = ::popen(command.c_str(), "r");
+    if (!p) return true;
+    std::string out;
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, p)) out += buf;
+    if (::pclose(p) != 0 || out.find("filter") != std::string::npos) return true;
+  }
+  return false;
+}
+}  // namespace
+
 TcAttachment tc_attach(std::uint32_t ifindex, int program_fd, std::uint32_t replace_id) {
   const std::uint32_t there = tc_attached_program(ifindex);
   if (there != 0 && there != replace_id)
@@ -489,8 +507,9 @@ void tc_detach(const TcAttachment& a) {
   const int err = bpf_tc_detach(&hook, &opts);
   if (err != 0 && err != -ENOENT && err != -ENODEV)
     throw RuntimeError(fmt::format("detaching the program from ifindex {} failed: {}", a.ifindex, errno_text(err)));
-  if (a.created_hook) {
-    // Removes the clsact qdisc this attach created, which restores the interface.
+  if (a.created_hook && !clsact_holds_filters(a.ifindex)) {
+    // Removes the clsact qdisc this attach created, which restores the interface; not while
+    // it holds filters someone added since, which would go with it.
     hook.attach_point = static_cast<bpf_tc_attach_point>(BPF_TC_INGRESS | BPF_TC_EGRESS);
     const int d = bpf_tc_hook_destroy(&hook);
     if (d != 0 && d != -ENOENT && d != -ENODEV)

@@ -60,7 +60,6 @@ class MapSet {
 
   void add(std::string name, int fd, bool owned);
   int fd(std::string_view name) const;
-  bool has(std::string_view name) const;
 
   void update(const MapLayout& map, std::span<const std::uint8_t> key, std::span<const std::uint8_t> value);
   std::optional<std::vector<std::uint8_t>> lookup(const MapLayout& map, std::span<const std::uint8_t> key) const;
@@ -74,8 +73,6 @@ class MapSet {
   // Entries whose map value differs from what the entry says ("map key: expected ..., found ...").
   std::vector<std::string> verify_entries(const std::vector<MapLayout>& layouts,
                                           const std::vector<MapEntry>& entries) const;
-  // The entry of `map` under `entry`'s key as it is now (nullopt: none); for undo.
-  std::optional<MapEntry> current(const MapLayout& map, const MapEntry& entry) const;
 
  private:
   struct Map {
@@ -114,7 +111,7 @@ class LoadedProgram {
   MapSet maps_;
 };
 
-// BPF_PROG_TEST_RUN on a program fd (a pinned one, for the benchmark).
+// BPF_PROG_TEST_RUN on a program fd (LoadedProgram::test_run; any loaded or pinned program).
 TestRunResult test_run_program(int program_fd, std::span<const std::uint8_t> frame, std::uint32_t ingress_ifindex,
                                std::uint32_t repeat = 1);
 

@@ -355,14 +355,18 @@ std::size_t task_ebpf(const TaskOptions& o, ProcessRunner& runner, std::ostream&
   if (pins.empty())
     throw InputError(fmt::format("the recorded eBPF deployment of '{}' names no pin directory: deploy again",
                                  record.switch_name));
+  // The lock first, as the P4 targets take it: no deploy may swap the pins under the plan.
+  if (runner.executes()) state.begin();
   auto maps = ebpf::MapSet::open_pinned(pins, maps_file.layouts);
   const auto plan = ebpf::plan_map_changes(maps, maps_file.layouts, maps_file.entries);
-  if (!announce_plan(o, log, record, "ebpf", "pinned maps of", plan)) return 0;
+  if (!announce_plan(o, log, record, "ebpf", "pinned maps of", plan)) {
+    state.discard();
+    return 0;
+  }
   if (!runner.executes()) {
     log << "-- dry run complete: nothing was executed\n";
     return 0;
   }
-  state.begin();
   log << "-- apply\n";
   try {
     ebpf::apply_map_changes(maps, maps_file.layouts, plan);

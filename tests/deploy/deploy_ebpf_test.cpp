@@ -39,7 +39,8 @@ TEST_F(EbpfDeploy, BadPortsAndOptionsAreInputErrors) {
       {{"-i", "0@eth1", "-i", "0@eth2"}, "port 0 is given twice"},
       {{"-i", "70000@eth1"}, "PORT 0..65535"},
       {{}, "--target ebpf needs the switch ports"},
-      {{"-i", "0@no-such-if0"}, "no interface no-such-if0 on this host"},
+      {{"-i", "0@no-such-if0", "-i", "1@lo"}, "no interface no-such-if0 on this host"},
+      {{"-i", "0@lo"}, "port 1 is a route's out port but no -i 1@IFACE gives it an interface"},
       {{"-i", "0@eth1", "--rte", "10.0.0.1:9090"}, "--rte: not used with --target ebpf"},
       {{"-i", "0@eth1", "--name", "two words"}, "--name"},
   };

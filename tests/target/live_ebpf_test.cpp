@@ -117,8 +117,17 @@ TEST(LiveEbpf, DeployReplayTaskRedeployAndUnloadOnVethPairs) {
   }
   expect_replay_equals_model(ns, ws, tasks2, far, "after-task");
 
-  // A second deploy replaces the program at the same tc filter; the first one's pins go.
-  const auto again = run_shell(ns.in(edgep4_cmd(deploy)));
+  // A second deploy replaces the program at the same tc filter while commands flow (the new
+  // program's tremor state changes under the read-back); the first one's pins go.
+  // 100 000 commands/s for 3 s: several frames reach the new program between its attach and
+  // the read-back.
+  const fs::path stream = ws / "stream.pcap";
+  ASSERT_EQ(run_edgep4({"synth", "operator", "--task", "spiral", "--seconds", "300", "--seed", "9", "-o", stream.string()})
+                .exit_code,
+            0);
+  const std::string traffic =
+      ns.in(edgep4_cmd({"replay", "--in", stream.string(), "-i", "h0", "--speed", "100"})) + " >/dev/null 2>&1 & sleep 0.5; ";
+  const auto again = run_shell(traffic + ns.in(edgep4_cmd(deploy)) + "; status=$?; wait; exit $status");
   ASSERT_EQ(again.exit_code, 0) << again.out << again.err;
   std::size_t deployments = 0;
   for (const auto& e : fs::directory_iterator(fs::path(pin_root) / "edge1")) deployments += e.is_directory() ? 1 : 0;

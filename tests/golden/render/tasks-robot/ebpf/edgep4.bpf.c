@@ -16,6 +16,7 @@
 // (edgep4 deploy --target ebpf does it, with the include path of the host's multiarch headers).
 #include <linux/bpf.h>
 #include <linux/pkt_cls.h>
+#include <bpf/bpf_endian.h>
 #include <bpf/bpf_helpers.h>
 
 // Sizes and constants from lib/wire/wire_format.h.
@@ -439,14 +440,16 @@ struct frame_info {
 // The model's decode_edgep4_frame: Ethernet, one optional 802.1Q tag, IPv4 without options
 // and not fragmented, UDP to UDP_PORT with exactly coordinate_metadata (+ telemetry) as its
 // payload, an IPv4 total length that holds the datagram and a frame that holds the packet.
-// A tag the kernel already took out of the frame (skb->vlan_present) is counted in the
-// frame length only.
+// The kernel takes the outer tag out of a received frame (skb->vlan_present): it counts in
+// the frame length, and it is the frame's one tag (an 802.1ad tag, or a second tag in the
+// data, is not EdgeP4, as in the model).
 static __always_inline int parse_edgep4(struct __sk_buff *skb, struct frame_info *fi) {
     __u8 *data = (__u8 *)(long)skb->data;
     __u8 *data_end = (__u8 *)(long)skb->data_end;
     if (data + ETHERNET_BYTES > data_end) return 0;
     __u16 ether_type = get16(data + ETH_TYPE_OFFSET);
     __u32 l3 = ETHERNET_BYTES;
+    if (skb->vlan_present && (skb->vlan_proto != bpf_htons(ETHERTYPE_VLAN) || ether_type == ETHERTYPE_VLAN)) return 0;
     if (ether_type == ETHERTYPE_VLAN) {
         if (data + ETHERNET_BYTES + VLAN_TAG_BYTES > data_end) return 0;
         ether_type = get16(data + ETHERNET_BYTES + VLAN_TYPE_OFFSET);
@@ -650,7 +653,8 @@ static __always_inline __u32 tremor_decide(const struct binding_value *b, __s16 
         } else if (b->force_buttons && (b1 != st->b1 || b2 != st->b2)) {
             reason = REASON_buttons_changed;
             *flags = FLAG_FORCED_BUTTONS;
-        } else if (b->heartbeat_ns != 0 && now - st->last_ns >= b->heartbeat_ns) {
+        } else if (b->heartbeat_ns != 0 && now >= st->last_ns && now - st->last_ns >= b->heartbeat_ns) {
+            // (now < last_ns: another CPU forwarded a later frame of this binding meanwhile.)
             reason = REASON_heartbeat;
             *flags = FLAG_FORCED_HEARTBEAT;
         } else {
