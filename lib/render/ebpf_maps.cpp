@@ -11,6 +11,7 @@
 #include "error.h"
 #include "json_input.h"
 #include "pose_table.h"
+#include "render_program.h"
 #include "switch_model.h"
 #include "wire_format.h"
 
@@ -33,6 +34,12 @@ struct FieldSpec {
   bool is_lock = false;
   bool is_padding = false;
 };
+
+// A map field holding a coordinate_metadata field (or a correction added to one): its width
+// and signedness are the wire field's.
+FieldSpec coordinate_field(const char* name, wire::CoordField f) {
+  return {name, wire::field_bits(f) / 8, wire::field_spec(f).is_signed};
+}
 
 // Lays the fields out as C does on the BPF target (each field at a multiple of its size,
 // the struct padded to its largest member); the generated C asserts every offset.
@@ -150,24 +157,24 @@ std::vector<MapLayout> map_layouts(const TaskConfig& config, std::size_t pose_ta
   out.push_back(layout(kPoseMap, MapKind::hash, pose_table_size, "pose_key",
                        {{"se", 2}, {"es", 2}, {"all_active", 2}, {"pad", 2, false, false, true}}, "pose_value",
                        {{"action", 4},
-                        {"dx", 2, true},
-                        {"dy", 2, true},
-                        {"dz", 2, true},
-                        {"qx", 2, true},
-                        {"qy", 2, true},
-                        {"qz", 2, true},
-                        {"qw", 2, true},
+                        coordinate_field("dx", wire::CoordField::x),
+                        coordinate_field("dy", wire::CoordField::y),
+                        coordinate_field("dz", wire::CoordField::z),
+                        coordinate_field("qx", wire::CoordField::qx),
+                        coordinate_field("qy", wire::CoordField::qy),
+                        coordinate_field("qz", wire::CoordField::qz),
+                        coordinate_field("qw", wire::CoordField::qw),
                         {"pad", 2, false, false, true}},
                        "pose_lookup on (se, es, all_active); action 0 correct, 1 grip_ok, 2 no_tool; no entry: pose_none"));
   out.push_back(layout(kTremorMap, MapKind::array, bindings, "tremor_key", {{"binding", 4}}, "tremor_value",
                        {{"last_ns", 8},
                         {"lock", 4, false, true},
                         {"valid", 4},
-                        {"x", 2, true},
-                        {"y", 2, true},
-                        {"z", 2, true},
-                        {"b1", 2},
-                        {"b2", 2},
+                        coordinate_field("x", wire::CoordField::x),
+                        coordinate_field("y", wire::CoordField::y),
+                        coordinate_field("z", wire::CoordField::z),
+                        coordinate_field("b1", wire::CoordField::b1),
+                        coordinate_field("b2", wire::CoordField::b2),
                         {"pad", 2, false, false, true}},
                        "per-binding tremor state: the last forwarded frame and its ingress time"));
   out.push_back(layout(kPortOfIfindexMap, MapKind::array, kIfindexLimit, "ifindex_key", {{"ifindex", 4}}, "port_value",
@@ -329,12 +336,7 @@ std::string render_maps_json(const TaskConfig& c, std::size_t pose_table_size) {
   }
   json entries = json::array();
   for (const auto& e : config_map_entries(c)) entries.push_back(entry_json(e));
-  const TaskBinding* pose = nullptr;
-  for (const auto& b : c.bindings)
-    if (b.kind == TaskKind::pose_correction) {
-      pose = &b;
-      break;
-    }
+  const TaskBinding* pose = first_pose_binding(c);
   const JsonRowSource pose_rows = pose ? pose_table_rows(pose->pose.table) : JsonRowSource{};
   const JsonRowSource all{entries.size() + pose_rows.count, [&](std::size_t i, std::string& out) {
                             if (i < entries.size()) out += entries[i].dump();
@@ -385,12 +387,7 @@ nlohmann::json ebpf_template_data(const TaskConfig& c, std::size_t pose_table_si
   nlohmann::json actions = nlohmann::json::array();
   for (PoseAction a : {PoseAction::correct, PoseAction::grip_ok, PoseAction::no_tool})
     actions.push_back({{"name", std::string(pose_action_name(a))}, {"value", pose_action_code(a)}});
-  unsigned columns = c.fsr_cells;  // one row without a pose binding, as add_fsr_cell_positions
-  for (const auto& b : c.bindings)
-    if (b.kind == TaskKind::pose_correction) {
-      columns = b.pose.table.geometry.columns;
-      break;
-    }
+  const unsigned columns = fsr_columns(c);
   using namespace wire;
   // The IPv4 fragment test reads the 16-bit word that holds flag_mf and frag_offset.
   const unsigned fragment_word_bit = field_bit_offset(Ipv4Field::flag_reserved);

@@ -27,11 +27,6 @@ std::string status_bits(wire::GripStatus s) {
   return hex16(static_cast<unsigned>(s) << wire::kGripStatusShift);
 }
 
-const TaskBinding* first_pose_binding(const TaskConfig& c) {
-  for (const auto& b : c.bindings)
-    if (b.kind == TaskKind::pose_correction) return &b;
-  return nullptr;
-}
 
 void check_port(const TaskConfig& c, RenderTarget target, const std::string& field, unsigned port) {
   if (target == RenderTarget::bmv2 && port > kBmv2MaxPort)
@@ -301,13 +296,19 @@ json program_template_data(const TaskConfig& c, RenderTarget target, std::option
   return data;
 }
 
+const TaskBinding* first_pose_binding(const TaskConfig& c) {
+  for (const auto& b : c.bindings)
+    if (b.kind == TaskKind::pose_correction) return &b;
+  return nullptr;
+}
+
+unsigned fsr_columns(const TaskConfig& config) {
+  const TaskBinding* pose = first_pose_binding(config);
+  return pose ? pose->pose.table.geometry.columns : config.fsr_cells;
+}
+
 void add_fsr_cell_positions(nlohmann::json& data, const TaskConfig& config) {
-  unsigned columns = config.fsr_cells;
-  for (const auto& b : config.bindings)
-    if (b.kind == TaskKind::pose_correction) {
-      columns = b.pose.table.geometry.columns;
-      break;
-    }
+  const unsigned columns = fsr_columns(config);
   for (auto& cell : data["fsr"]) {
     const unsigned i = cell["index"].get<unsigned>();
     cell["row"] = i / columns;

@@ -74,6 +74,11 @@ void check_renderable(const TaskConfig& config, RenderTarget target,
 nlohmann::json program_template_data(const TaskConfig& config, RenderTarget target,
                                      std::optional<std::size_t> pose_table_capacity_override = std::nullopt);
 
+// The first pose-correction binding (the one whose table the program holds), or nullptr.
+const TaskBinding* first_pose_binding(const TaskConfig& config);
+// The FSR array's row length: the pose table's geometry, one row without a pose binding.
+unsigned fsr_columns(const TaskConfig& config);
+
 // Adds each FSR cell's row and column (from the pose table's geometry; one row without a
 // pose binding) to wire_template_data()'s "fsr" list: the unrolled scan compares them as
 // constants (rules::scan_fsr's end-row logic).
