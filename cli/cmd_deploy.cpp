@@ -31,6 +31,7 @@ struct DeployArgs {
   std::vector<std::string> p4c_flags;
   bool unload = false;
   std::string pin_root = "/sys/fs/bpf/edgep4";
+  std::string clang = "clang";
   double ready_timeout_s = 15;
   double connect_timeout_s = 3;
 };
@@ -66,6 +67,7 @@ void add_deploy(CLI::App& app, Runner& run) {
                   "switch ports, PORT@IFACE for each");
   cmd->add_flag("--unload", args->unload, "ebpf: detach the recorded program from its interfaces and unpin it");
   cmd->add_option("--pin-root", args->pin_root, "ebpf: bpffs directory for the pinned maps and program")->capture_default_str();
+  cmd->add_option("--clang", args->clang, "ebpf: the compiler for the BPF target (e.g. clang-16)")->capture_default_str();
   cmd->add_option("--p4c-flag", args->p4c_flags, "bmv2: extra p4c-bm2-ss argument, repeatable");
   cmd->add_option("--ready-timeout", args->ready_timeout_s, "bmv2: seconds to wait for the Thrift port")
       ->check(number_in(0.001, 86400, "0.001 .. 86400"))
@@ -90,6 +92,7 @@ void add_deploy(CLI::App& app, Runner& run) {
       o.interfaces = args->interfaces;
       o.p4c_flags = args->p4c_flags;
       o.unload = args->unload;
+      o.clang = args->clang;
       // Recorded in the deployment: absolute, so `task` and unload find the pins from anywhere.
       o.bpf_pin_root = std::filesystem::absolute(args->pin_root).lexically_normal();
       if (o.unload && o.target != DeployTarget::ebpf) throw InputError("--unload: only for --target ebpf");

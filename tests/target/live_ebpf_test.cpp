@@ -133,6 +133,37 @@ TEST(LiveEbpf, DeployReplayTaskRedeployAndUnloadOnVethPairs) {
   for (const auto& e : fs::directory_iterator(fs::path(pin_root) / "edge1")) deployments += e.is_directory() ? 1 : 0;
   EXPECT_EQ(deployments, 1u) << "the previous deployment's pins were not removed";
 
+  // A deploy that fails after it changed the switch: a "clang" that compiles the program and
+  // then, as another tool might, puts its own BPF program at edgep4's filter on sw1. The new
+  // program is attached on sw0 before sw1 refuses it; the rollback must attach the previous
+  // one on sw0 again, leave sw1's foreign program alone, remove the new pins and keep the
+  // record.
+  {
+    const auto before = run_shell(ns.in("tc filter show dev sw0 ingress")).out;
+    const fs::path fake = ws / "clang-and-intruder";
+    write_text(ws / "intruder.c",
+               "#include <linux/bpf.h>\n#include <linux/pkt_cls.h>\n#include <bpf/bpf_helpers.h>\n"
+               "SEC(\"tc\") int intruder(struct __sk_buff *skb) { return TC_ACT_OK; }\n"
+               "char LICENSE[] SEC(\"license\") = \"GPL\";\n");
+    write_text(fake, "#!/bin/sh\nclang \"$@\" || exit $?\n"
+                     "clang -O2 -target bpf -I /usr/include/x86_64-linux-gnu -I /usr/include/aarch64-linux-gnu -c " +
+                         shell_quote((ws / "intruder.c").string()) + " -o " + shell_quote((ws / "intruder.o").string()) +
+                         " && tc filter replace dev sw1 ingress handle 1 pref 1 bpf da obj " +
+                         shell_quote((ws / "intruder.o").string()) + " sec tc\n");
+    fs::permissions(fake, fs::perms::owner_all);
+    std::vector<std::string> failing = deploy;
+    failing.insert(failing.end(), {"--clang", fake.string()});
+    const auto f = run_shell(ns.in(edgep4_cmd(failing)));
+    EXPECT_EQ(f.exit_code, 1) << f.out << f.err;
+    EXPECT_NE(f.err.find("sw0: previous program attached again"), std::string::npos) << f.out << f.err;
+    EXPECT_EQ(run_shell(ns.in("tc filter show dev sw0 ingress")).out, before) << "sw0 does not run the previous program";
+    EXPECT_NE(run_shell(ns.in("tc filter show dev sw1 ingress")).out.find("intruder"), std::string::npos);
+    std::size_t pinned = 0;
+    for (const auto& e : fs::directory_iterator(fs::path(pin_root) / "edge1")) pinned += e.is_directory() ? 1 : 0;
+    EXPECT_EQ(pinned, 1u) << "the failed deployment's pins were left";
+    run_shell(ns.in("tc filter del dev sw1 ingress handle 1 pref 1 bpf"));
+  }
+
   std::vector<std::string> unload = {"deploy", "--target", "ebpf", "--unload", "--pin-root", pin_root};
   unload.insert(unload.end(), where.begin(), where.end());
   const auto u = run_shell(ns.in(edgep4_cmd(unload)));
