@@ -40,7 +40,8 @@ TEST(EbpfMaps, EveryByteOfEveryKeyAndValueIsAField) {
   }
   // binding_value: 8 + 10 x 4 = 48 bytes, the last 4 named padding (it was sent 4 bytes short
   // of value_size once, which the kernel read past the buffer).
-  const auto& binding = ebpf::find_layout(ebpf::map_layouts(config, 225), ebpf::kTaskMap);
+  const auto layouts = ebpf::map_layouts(config, 225);
+  const auto& binding = ebpf::find_layout(layouts, ebpf::kTaskMap);
   EXPECT_EQ(binding.value_size, 48u);
   EXPECT_TRUE(binding.value.back().is_padding);
 }
