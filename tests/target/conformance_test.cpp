@@ -64,18 +64,7 @@ void expect_same_output(const ModelRun& model, const Bmv2Run& run, unsigned fsr_
   DecodeOptions options;
   options.udp_ports = {udp_port};
   options.fsr_cells = fsr_cells;
-  for (const auto& [port, frames] : model.out) {
-    const auto found = run.out.find(port);
-    const auto cmp = compare_port(frames, found == run.out.end() ? std::vector<Frame>{} : found->second, options,
-                                  wire::TelemetryClockKind::bmv2_us);
-    EXPECT_EQ(cmp.differing, 0u) << "egress port " << port << ": " << cmp.differing << " of " << frames.size()
-                                 << " frames differ between simulate and BMv2\n"
-                                 << cmp.report;
-  }
-  for (const auto& [port, frames] : run.out)
-    if (!model.out.count(port)) {
-      EXPECT_TRUE(frames.empty()) << "BMv2 sent " << frames.size() << " frames on port " << port;
-    }
+  expect_ports_match(model.out, run.out, options, wire::TelemetryClockKind::bmv2_us, "BMv2");
 }
 
 #define EDGEP4_REQUIRE_BMV2_TOOLS(TOOLS, P4C)                       \

@@ -62,18 +62,7 @@ void expect_same_as_model(const ModelRun& model, const EbpfRun& run, unsigned fs
   DecodeOptions options;
   options.udp_ports = {udp_port};
   options.fsr_cells = fsr_cells;
-  for (const auto& [port, frames] : model.out) {
-    const auto found = run.out.find(port);
-    const auto cmp = compare_port(frames, found == run.out.end() ? std::vector<Frame>{} : found->second, options,
-                                  wire::TelemetryClockKind::linux_mono);
-    EXPECT_EQ(cmp.differing, 0u) << "egress port " << port << ": " << cmp.differing << " of " << frames.size()
-                                 << " frames differ between simulate and the eBPF program\n"
-                                 << cmp.report;
-  }
-  for (const auto& [port, frames] : run.out)
-    if (!model.out.count(port)) {
-      EXPECT_TRUE(frames.empty()) << "the eBPF program sent " << frames.size() << " frames on port " << port;
-    }
+  expect_ports_match(model.out, run.out, options, wire::TelemetryClockKind::linux_mono, "the eBPF program");
 }
 
 // A frame shorter than an Ethernet header cannot reach a tc program (BPF_PROG_TEST_RUN

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -78,6 +79,25 @@ inline PortComparison compare_port(const std::vector<std::vector<std::uint8_t>>&
   c.report = out.str();
   if (model.size() != target.size()) ++c.differing;
   return c;
+}
+
+// Every egress port of the model compared with the target's (compare_port), and no frames on
+// a port the model never sends to. `target` names the target in failure messages.
+inline void expect_ports_match(const std::map<unsigned, std::vector<std::vector<std::uint8_t>>>& model,
+                               const std::map<unsigned, std::vector<std::vector<std::uint8_t>>>& out,
+                               const DecodeOptions& options, wire::TelemetryClockKind clock, const std::string& target) {
+  for (const auto& [port, frames] : model) {
+    const auto found = out.find(port);
+    const auto cmp = compare_port(frames, found == out.end() ? std::vector<std::vector<std::uint8_t>>{} : found->second,
+                                  options, clock);
+    EXPECT_EQ(cmp.differing, 0u) << "egress port " << port << ": " << cmp.differing << " of " << frames.size()
+                                 << " frames differ between simulate and " << target << "\n"
+                                 << cmp.report;
+  }
+  for (const auto& [port, frames] : out)
+    if (!model.count(port)) {
+      EXPECT_TRUE(frames.empty()) << target << " sent " << frames.size() << " frames on port " << port;
+    }
 }
 
 }  // namespace edgep4::testing
