@@ -7,3 +7,5 @@ foreach(src ${EDGEP4_BENCH_SOURCES})
 endforeach()
 # ebpf_bench renders the shipped examples.
 target_compile_definitions(ebpf_bench PRIVATE EDGEP4_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# twin_bench runs the example topologies.
+target_compile_definitions(twin_bench PRIVATE EDGEP4_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -20,6 +20,7 @@ void add_calibrate(CLI::App& app, Runner& run);
 void add_evaluate(CLI::App& app, Runner& run);
 void add_analyze(CLI::App& app, Runner& run);
 void add_replay(CLI::App& app, Runner& run);
+void add_twin(CLI::App& app, Runner& run);
 
 // Ends the subcommand's --help with one command that works from a source checkout (the
 // suite runs every one of them: tests/cli_examples_test.cpp).

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   edgep4::cli::add_task(app, run);
   edgep4::cli::add_synth(app, run);
   edgep4::cli::add_simulate(app, run);
+  edgep4::cli::add_twin(app, run);
   edgep4::cli::add_replay(app, run);
   edgep4::cli::add_analyze(app, run);
 

@@ -12,6 +12,7 @@
 #   deploy    build, load, verify and change a running switch (deploy, task)        -> render model wire base
 #   analyze   telemetry captures to latency and traffic reports                     -> model wire base
 #   evaluate  sweeps of synthetic inputs through the model (evaluate pose)         -> synth model table wire base
+#   twin      the closed loop of both switches, links and hosts (twin)              -> analyze synth model table wire base
 #
 # docs/architecture.md draws the same map.
 function(edgep4_stage name)
@@ -32,9 +33,10 @@ add_subdirectory(render)
 add_subdirectory(deploy)
 add_subdirectory(analyze)
 add_subdirectory(evaluate)
+add_subdirectory(twin)
 
 # Everything, for the CLI, the tests and the benchmarks.
 add_library(edgep4lib INTERFACE)
 target_link_libraries(edgep4lib INTERFACE
   edgep4_base edgep4_wire edgep4_table edgep4_model edgep4_synth edgep4_calibrate
-  edgep4_render edgep4_deploy edgep4_analyze edgep4_evaluate)
+  edgep4_render edgep4_deploy edgep4_analyze edgep4_evaluate edgep4_twin)

@@ -2,7 +2,6 @@
 
 namespace edgep4 {
 
-namespace {
 using nlohmann::json;
 
 json distribution_json(const DistributionSummary& d) {
@@ -24,7 +23,6 @@ json distribution_json(const DistributionSummary& d) {
   j["histogram"] = std::move(bins);
   return j;
 }
-}  // namespace
 
 nlohmann::json analysis_to_json(const AnalysisReport& rep) {
   json j;

@@ -20,6 +20,9 @@ nlohmann::json analysis_to_json(const AnalysisReport& report);
 // One self-contained page (inline SVG, no external resources).
 std::string render_analysis_html(const AnalysisReport& report);
 
+// {count, min, p50, ..., exact, histogram}: how every report writes a distribution.
+nlohmann::json distribution_json(const DistributionSummary& d);
+
 // "340 ns", "12.35 µs", "1.234 ms", "2.500 s".
 std::string format_duration_ns(double ns);
 

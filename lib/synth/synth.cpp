@@ -264,9 +264,7 @@ GripTrace::GripTrace(const GripTraceOptions& options) : o_(options), rng_(option
   if (o_.geometry.cells() > wire::kMaxFsrCells) bad_option("geometry cells", o_.geometry.cells(), "too many");
   frames_ = frame_count_for(o_.seconds, o_.rate_hz);
   if (frames_ == 0) bad_option("--seconds", o_.seconds, "gives no frame at this rate");
-  // FSR part-to-part sensitivity varies by a few percent; a fixed gain per cell, drawn once,
-  // keeps one array consistent across frames.
-  for (unsigned c = 0; c < o_.geometry.cells(); ++c) gain_.push_back(std::clamp(rng_.normal(1.0, 0.07), 0.9, 1.15));
+  gain_ = fsr_gains(o_.geometry.cells(), rng_);
   const auto& s = o_.geometry.scales;
   static constexpr std::array<std::string_view, 3> kAxes{"x", "y", "z"};
   for (int k = 0; k < 3; ++k) position_[k] = position_to_fixed(o_.robot_position_mm[k], s, kAxes[k], "synth grip");
@@ -287,14 +285,32 @@ ToolAxis tool_axis(const GripTraceOptions& o) {
 
 double ToolAxis::distance_mm(double px, double py) const { return std::fabs((px - x) * uy - (py - y) * ux); }
 
-double GripTrace::coverage(unsigned cell) const {
-  const Geometry& g = o_.geometry;
-  if (o_.grip_case == GripCase::empty) return 1.0;  // the fingertips press on each other
-  const double distance = tool_axis(o_).distance_mm(g.col_of(cell) * g.gap_x_mm, g.row_of(cell) * g.gap_y_mm);
+double contact_coverage(const GripTraceOptions& o, unsigned cell) {
+  const Geometry& g = o.geometry;
+  if (o.grip_case == GripCase::empty) return 1.0;  // the fingertips press on each other
+  const double distance = tool_axis(o).distance_mm(g.col_of(cell) * g.gap_x_mm, g.row_of(cell) * g.gap_y_mm);
   // Linear ramp while the tool's edge crosses the cell's active disc.
-  const double half = o_.tool_width_mm / 2;
-  return std::clamp((half + o_.cell_radius_mm - distance) / (2 * o_.cell_radius_mm), 0.0, 1.0);
+  const double half = o.tool_width_mm / 2;
+  return std::clamp((half + o.cell_radius_mm - distance) / (2 * o.cell_radius_mm), 0.0, 1.0);
 }
+
+std::uint16_t fsr_reading(const GripTraceOptions& o, double gain, double cover, PortableRandom& rng) {
+  constexpr double kAdcMax = 1023;  // 10-bit ADC (Arduino Mega 2560)
+  // Unloaded FSRs read a few counts (the paper's Table 2 shows 0..20).
+  double reading = std::fabs(rng.normal(0, 6));
+  if (cover > 0) reading += o.pressed_counts * gain * cover + rng.normal(0, 12);
+  return static_cast<std::uint16_t>(std::clamp(std::round(reading), 0.0, kAdcMax));
+}
+
+std::vector<double> fsr_gains(unsigned cells, PortableRandom& rng) {
+  // FSR part-to-part sensitivity varies by a few percent; a fixed gain per cell, drawn once,
+  // keeps one array consistent across frames.
+  std::vector<double> gains;
+  for (unsigned c = 0; c < cells; ++c) gains.push_back(std::clamp(rng.normal(1.0, 0.07), 0.9, 1.15));
+  return gains;
+}
+
+double GripTrace::coverage(unsigned cell) const { return contact_coverage(o_, cell); }
 
 bool GripTrace::closed_at(std::uint64_t index) const {
   return static_cast<double>(index) / o_.rate_hz >= o_.open_seconds;
@@ -318,14 +334,7 @@ bool GripTrace::next(SynthFrame& out) {
   m.qz = quaternion_[2];
   m.qw = quaternion_[3];
   m.fsr_count = static_cast<std::uint16_t>(o_.geometry.cells());
-  constexpr double kAdcMax = 1023;  // 10-bit ADC (Arduino Mega 2560)
-  for (unsigned c = 0; c < o_.geometry.cells(); ++c) {
-    // Unloaded FSRs read a few counts (the paper's Table 2 shows 0..20).
-    double reading = std::fabs(rng_.normal(0, 6));
-    const double cover = closed ? coverage(c) : 0.0;
-    if (cover > 0) reading += o_.pressed_counts * gain_[c] * cover + rng_.normal(0, 12);
-    m.fsr[c] = static_cast<std::uint16_t>(std::clamp(std::round(reading), 0.0, kAdcMax));
-  }
+  for (unsigned c = 0; c < o_.geometry.cells(); ++c) m.fsr[c] = fsr_reading(o_, gain_[c], closed ? coverage(c) : 0.0, rng_);
   return true;
 }
 

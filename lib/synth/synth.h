@@ -115,6 +115,13 @@ struct ToolAxis {
 };
 ToolAxis tool_axis(const GripTraceOptions& options);
 
+// The contact model by itself (GripTrace and the twin's robot share it): the fraction of
+// cell `cell`'s active disc the tool covers with the gripper closed, one ADC reading of a cell
+// of sensitivity `gain` so covered, and the per-cell sensitivities of one array.
+double contact_coverage(const GripTraceOptions& options, unsigned cell);
+std::uint16_t fsr_reading(const GripTraceOptions& options, double gain, double cover, PortableRandom& rng);
+std::vector<double> fsr_gains(unsigned cells, PortableRandom& rng);
+
 class GripTrace {
  public:
   explicit GripTrace(const GripTraceOptions& options);

@@ -1,0 +1,107 @@
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "report_output.h"
+#include "svg_plot.h"
+#include "twin_report.h"
+
+namespace edgep4 {
+
+namespace {
+
+const std::array<const char*, 3> kRunColors{"#1f77b4", "#2ca02c", "#d62728"};  // edge, no_suppression, baseline
+
+const char* color_of(TwinVariant v) { return kRunColors[static_cast<std::size_t>(v)]; }
+
+std::string td(const std::string& s, bool number = false) {
+  return std::string(number ? "<td class=\"n\">" : "<td>") + html_escape(s) + "</td>";
+}
+
+std::string after(const std::optional<std::uint64_t>& ns) {
+  return ns ? format_duration_ns(static_cast<double>(*ns)) : "-";
+}
+
+// Tilt while no tool is held is not an angle: the plot shows it at 0 and the table says so.
+SvgSeries tilt_series(const TwinRun& r) {
+  SvgSeries s{std::string(twin_variant_name(r.variant)), color_of(r.variant), {}};
+  for (const auto& [t, deg] : r.tilt_deg) s.points.emplace_back(t, std::isnan(deg) ? 0.0 : deg);
+  return s;
+}
+
+SvgSeries corrections_series(const TwinRun& r, double seconds) {
+  SvgSeries s{std::string(twin_variant_name(r.variant)), color_of(r.variant), {{0, 0}}};
+  double n = 0;
+  for (double t : r.corrections_s) {
+    s.points.emplace_back(t, n);
+    s.points.emplace_back(t, ++n);
+  }
+  s.points.emplace_back(seconds, n);
+  return s;
+}
+
+SvgSeries traffic_series(const TwinRun& r) {
+  SvgSeries s{std::string(twin_variant_name(r.variant)), color_of(r.variant), {}};
+  for (std::size_t i = 0; i < r.network_commands_per_bin.size(); ++i)
+    s.points.emplace_back(static_cast<double>(i) * kTimelineBinSeconds,
+                          static_cast<double>(r.network_commands_per_bin[i]));
+  return s;
+}
+
+}  // namespace
+
+std::string render_twin_html(const Topology& t, const TwinResult& result) {
+  std::string h;
+  h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+       "<link rel=\"icon\" href=\"data:,\">\n<title>edgep4 twin report</title>\n"
+       "<style>\nbody{font-family:sans-serif;margin:24px;color:#222;max-width:1200px}\n"
+       "table{border-collapse:collapse;margin:8px 0 16px}th,td{border:1px solid #ccc;padding:3px 8px}\n"
+       "th{background:#f3f3f3}td.n{text-align:right;font-variant-numeric:tabular-nums}\n"
+       ".plots{display:flex;flex-wrap:wrap;gap:12px}.note{color:#555;font-size:90%}\n</style>\n</head>\n<body>\n";
+  h += fmt::format("<h1>edgep4 twin</h1>\n<p class=\"note\">{}: {:g} s, seed {}. {}</p>\n", html_escape(t.source),
+                   t.seconds, t.seed, html_escape(t.description));
+
+  const TwinRun& edge = *result.find(TwinVariant::edge);
+  const TwinRun* base = result.find(TwinVariant::operator_baseline);
+  h += "<h2>Grip events</h2>\n<table>\n<tr><th>at</th><th>grip</th><th>edge: corrected after</th>"
+       "<th>edge: straight after</th><th>operator told after</th>";
+  if (base) h += "<th>baseline: corrected after</th><th>baseline: straight after</th>";
+  h += "</tr>\n";
+  for (std::size_t i = 0; i < edge.events.size(); ++i) {
+    const EventOutcome& e = edge.events[i];
+    const GripPose& g = e.event.grip;
+    const std::string grip = g.state == GripState::tilted ? fmt::format("tilted {:g} deg", g.tilt_deg)
+                                                          : std::string(grip_state_name(g.state));
+    h += "<tr>" + td(fmt::format("{:.3f} s", e.event.at_s), true) + td(grip) + td(after(e.corrected_ns), true) +
+         td(after(e.straight_ns), true) + td(after(e.operator_told_ns), true);
+    if (base) h += td(after(base->events[i].corrected_ns), true) + td(after(base->events[i].straight_ns), true);
+    h += "</tr>\n";
+  }
+  h += "</table>\n";
+
+  const SuppressionFigures f = suppression_figures(result);
+  h += fmt::format("<h2>Network link</h2>\n<table>\n<tr><th>operator commands</th><th>frames</th><th>bytes</th></tr>\n"
+                   "<tr>{}{}{}</tr>\n<tr>{}{}{}</tr>\n</table>\n<p class=\"note\">{:.1f} % fewer command frames cross "
+                   "the network with tremor suppression.</p>\n",
+                   td("with tremor suppression"), td(std::to_string(f.with_frames), true),
+                   td(std::to_string(f.with_bytes), true), td("without"), td(std::to_string(f.without_frames), true),
+                   td(std::to_string(f.without_bytes), true), f.reduction_percent());
+
+  std::vector<SvgSeries> tilt, corrections, traffic;
+  for (const TwinRun& r : result.runs) {
+    if (r.variant != TwinVariant::no_suppression) {
+      tilt.push_back(tilt_series(r));
+      corrections.push_back(corrections_series(r, t.seconds));
+    }
+    if (r.variant != TwinVariant::operator_baseline) traffic.push_back(traffic_series(r));
+  }
+  h += "<h2>Timeline</h2>\n<div class=\"plots\">\n";
+  h += svg_lines(tilt, {"Tool tilt in the gripper", "time (s)", "tilt (deg)", nullptr, nullptr});
+  h += svg_lines(corrections, {"Corrections received by the robot", "time (s)", "corrections", nullptr, nullptr});
+  h += svg_lines(traffic, {fmt::format("Commands entering the network link per {:g} ms", kTimelineBinSeconds * 1e3),
+                           "time (s)", "frames", nullptr, nullptr});
+  h += "</div>\n<p class=\"note\">No tool held (grip empty or open) is drawn at 0 deg.</p>\n</body>\n</html>\n";
+  return h;
+}
+
+}  // namespace edgep4

@@ -1,0 +1,231 @@
+// The closed-loop twin: link model values worked out by hand, loop times through every hop
+// of a jitter-free topology, the network load against the switch model alone, analyze on the
+// twin's captures, determinism and input errors.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+#include "error.h"
+#include "link_model.h"
+#include "output_directory.h"
+#include "switch_model.h"
+#include "synth.h"
+#include "test_support.h"
+#include "topology.h"
+#include "twin_report.h"
+#include "twin_run.h"
+
+namespace edgep4 {
+namespace {
+
+using testing::run_edgep4;
+using testing::ScratchDir;
+using testing::slurp;
+using testing::source_path;
+
+// A topology over the example tasks files, without any randomness in the timing: links of
+// fixed delay, no jitter, no bandwidth limit, no loss, a robot sending exactly on its period.
+std::string exact_topology(const std::string& extra_robot = "", const std::string& network = R"({"delay_us": 50})") {
+  return fmt::format(R"({{
+  "seconds": 2, "seed": 7,
+  "switches": {{"edge1": {{"tasks": "tasks-operator.json"}}, "edge2": {{"tasks": "tasks-robot.json"}}}},
+  "links": {{"operator": {{"delay_us": 25}}, "network": {}, "robot": {{"delay_us": 25}}}},
+  "operator": {{"trace": {{"task": "spiral", "jitter_us": 0}}, "baseline": {{"reaction_ms": 0}}}},
+  "robot": {{"feedback_hz": 1000, "jitter_us": 0, "events": [{{"at_s": 1.0003, "tilt_deg": 30}}]{}}}
+}})",
+                     network, extra_robot);
+}
+
+Topology parse(const std::string& text) {
+  return parse_topology(text, "topology.json", source_path("examples"));
+}
+
+TEST(LinkModel, DelayPlusSerialisationAndAQueueBehindTheFrameBefore) {
+  LinkSpec spec;
+  spec.delay_us = 10;
+  spec.bandwidth_mbps = 100;
+  LinkDirection link(spec, 1);
+  // 126 bytes + 24 of preamble, FCS and gap = 1 200 bits at 100 Mbit/s = 12 us, then 10 us.
+  EXPECT_EQ(link.transmit(1'000'000, 126), 1'022'000u);
+  // Sent at the same instant: waits for the first to leave the wire (12 us) before its own 12 us.
+  EXPECT_EQ(link.transmit(1'000'000, 126), 1'034'000u);
+  // Sent after the wire is free again: no queue.
+  EXPECT_EQ(link.transmit(2'000'000, 126), 2'022'000u);
+}
+
+TEST(LinkModel, JitterNeverReordersAndLossIsDrawnPerFrame) {
+  LinkSpec spec;
+  spec.delay_us = 100;
+  spec.jitter = JitterKind::normal;
+  spec.jitter_us = 80;
+  spec.loss = 0.25;
+  LinkDirection link(spec, 3);
+  std::uint64_t previous = 0, lost = 0;
+  for (std::uint64_t i = 0; i < 20000; ++i) {
+    const auto at = link.transmit(i * 10'000, 130);  // every 10 us: far closer than the jitter
+    if (!at) {
+      ++lost;
+      continue;
+    }
+    EXPECT_GE(*at, previous);
+    EXPECT_GE(*at, i * 10'000);
+    previous = *at;
+  }
+  EXPECT_NEAR(static_cast<double>(lost), 5000, 250);  // 25 %, within 4 sigma (61)
+}
+
+TEST(LinkModel, SeedsDifferPerLinkAndDirection) {
+  EXPECT_NE(link_seed(1, "network", 0), link_seed(1, "network", 1));
+  EXPECT_NE(link_seed(1, "network", 0), link_seed(1, "robot", 0));
+  EXPECT_NE(link_seed(1, "network", 0), link_seed(2, "network", 0));
+  EXPECT_EQ(link_seed(1, "network", 0), link_seed(1, "network", 0));
+}
+
+// Every hop of the jitter-free topology, by hand. The tilt at 1.0003 s is seen by the
+// feedback of 1.001 s (0.7 ms later). Switch residences: a pose frame 120 ns (telemetry),
+// its clone 120 + 340 ns; a forwarded frame 120 ns.
+//  edge:     feedback -> robot link 25 us -> clone 460 ns -> robot link 25 us = 50.46 us
+//  told:     feedback -> 25 us -> 120 ns -> network 50 us -> 120 ns -> operator link 25 us = 100.24 us
+//  baseline: told, then the operator's correction back the same way = 200.48 us
+TEST(Twin, LoopTimesThroughEveryHopOfAJitterFreeTopology) {
+  const Topology t = parse(exact_topology());
+  const TwinResult r = run_twin(t, nullptr);
+  const TwinRun& edge = *r.find(TwinVariant::edge);
+  ASSERT_EQ(edge.events.size(), 1u);
+  EXPECT_EQ(edge.events[0].corrected_ns, 700'000u + 50'460u);
+  EXPECT_EQ(edge.events[0].straight_ns, 700'000u + 50'460u);  // regrip_ms 0
+  EXPECT_EQ(edge.events[0].operator_told_ns, 700'000u + 100'240u);
+  EXPECT_EQ(edge.loop_matched, 1u);  // one crooked feedback: the robot sits straight before the next
+  EXPECT_EQ(edge.loop_ns.min(), 50'460u);
+  EXPECT_EQ(edge.loop_ns.max(), 50'460u);
+  EXPECT_EQ(edge.corrections_applied, 1u);
+
+  const TwinRun& base = *r.find(TwinVariant::operator_baseline);
+  EXPECT_EQ(base.events[0].corrected_ns, 700'000u + 200'480u);
+  EXPECT_EQ(base.events[0].operator_told_ns, 700'000u + 100'240u);
+  EXPECT_EQ(base.operator_loop_ns.min(), 200'480u);
+  // The tool is straight again before the feedback of 1.002 s: one correction is enough.
+  EXPECT_EQ(base.operator_corrections_sent, 1u);
+  EXPECT_EQ(base.loop_matched, 0u);  // no clone in the baseline
+}
+
+TEST(Twin, RegripTimeDelaysTheStraightToolNotTheCorrection) {
+  const Topology t = parse(exact_topology(R"(, "regrip_ms": 40)"));
+  const TwinRun& edge = *run_twin(t, nullptr).find(TwinVariant::edge);
+  EXPECT_EQ(edge.events[0].corrected_ns, 750'460u);
+  EXPECT_EQ(edge.events[0].straight_ns, 750'460u + 40'000'000u);
+  // Crooked feedback keeps coming during the regrip: each gets a clone, only the first is applied.
+  EXPECT_GE(edge.loop_matched, 39u);
+  EXPECT_EQ(edge.corrections_applied, 1u);
+}
+
+// The commands that cross the network are exactly those Edge Switch 1's model forwards when the
+// same trace is run through it alone (no link loses anything; heartbeat is off, so the shifted
+// arrival times cannot change a decision).
+TEST(Twin, NetworkCommandsAreWhatTheOperatorSwitchModelForwards) {
+  const Topology t = parse(exact_topology());
+  OperatorTraceOptions o = *t.operator_host.trace;
+  OperatorTrace trace(o);
+  SwitchModel model(t.edge1);
+  SynthFrame f;
+  std::uint64_t sent = 0, forwarded = 0;
+  while (trace.next(f)) {
+    const auto bytes = build_edgep4_frame(operator_to_robot_addressing({}), f.m);
+    const Decision& d = model.process({bytes, static_cast<std::uint32_t>(bytes.size()), f.timestamp_ns, 0});
+    ++sent;
+    forwarded += d.egress_count;
+  }
+  const TwinResult r = run_twin(t, nullptr);
+  const SuppressionFigures s = suppression_figures(r);
+  EXPECT_EQ(s.with_frames, forwarded);
+  EXPECT_EQ(s.without_frames, sent);
+  EXPECT_LT(s.with_frames, s.without_frames);
+  EXPECT_EQ(r.find(TwinVariant::edge)->commands_sent, sent);
+}
+
+TEST(Twin, LossOnTheNetworkStallsTheBaselineNotTheEdge) {
+  // Every frame on the network is lost: the edge loop never crosses it, the operator never
+  // hears of the tilt.
+  const Topology t = parse(exact_topology("", R"({"delay_us": 50, "loss": 0.999999})"));
+  const TwinResult r = run_twin(t, nullptr);
+  EXPECT_EQ(r.find(TwinVariant::edge)->events[0].corrected_ns, 750'460u);
+  EXPECT_FALSE(r.find(TwinVariant::operator_baseline)->events[0].corrected_ns);
+  EXPECT_FALSE(r.find(TwinVariant::edge)->events[0].operator_told_ns);
+}
+
+TEST(Twin, AnEmptyGripIsReportedToTheOperatorAndNeverCorrected) {
+  Topology t = parse(exact_topology());
+  t.robot_host.events[0].grip = GripPose{GripState::empty, 0, 0};
+  const TwinRun& edge = *run_twin(t, nullptr).find(TwinVariant::edge);
+  EXPECT_FALSE(edge.events[0].corrected_ns);
+  EXPECT_EQ(edge.events[0].operator_told_ns, 700'000u + 100'240u);
+  EXPECT_EQ(edge.corrections_received, 0u);
+}
+
+TEST(TwinCli, AnalyzeOnTheRobotHostCaptureGivesTheSummarysLoopFigures) {
+  ScratchDir dir;
+  const auto out = dir / "twin";
+  const auto r = run_edgep4({"twin", source_path("examples/topology-lab.json").string(), "-o", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("Pose-correction loop"), std::string::npos) << r.out;
+  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  const auto& twin_loop = summary["runs"]["edge"]["loop"];
+  const auto a = run_edgep4({"analyze", "--quiet", (out / "edge-host-robot.pcap").string(), "--json", "-"});
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const auto analyzed = nlohmann::json::parse(a.out)["loop"];
+  ASSERT_GT(twin_loop["matched"].get<int>(), 0);
+  for (const char* k : {"feedback", "corrections", "matched"}) EXPECT_EQ(analyzed[k], twin_loop[k]) << k;
+  for (const char* k : {"count", "min", "p50", "p90", "p99", "max", "mean"})
+    EXPECT_EQ(analyzed["delay_ns"][k], twin_loop["delay_ns"][k]) << k;
+}
+
+TEST(TwinCli, TheSameTopologyGivesByteIdenticalOutputs) {
+  ScratchDir dir;
+  const std::string topo = source_path("examples/topology-wan.json").string();
+  ASSERT_EQ(run_edgep4({"twin", topo, "-o", (dir / "a").string(), "--html", (dir / "a.html").string()}).exit_code, 0);
+  ASSERT_EQ(run_edgep4({"twin", topo, "-o", (dir / "b").string(), "--html", (dir / "b.html").string()}).exit_code, 0);
+  for (const char* f : {"summary.json", "edge-host-robot.pcap", "edge-link-network.pcap",
+                        "operator_baseline-host-operator.pcap", "no_suppression-link-network.pcap"})
+    EXPECT_EQ(slurp(dir / "a" / f), slurp(dir / "b" / f)) << f;
+  EXPECT_EQ(slurp(dir / "a.html"), slurp(dir / "b.html"));
+  EXPECT_NE(slurp(dir / "a.html").find("<svg"), std::string::npos);
+}
+
+TEST(TwinCli, BadTopologiesNameTheFileFieldAndValue) {
+  ScratchDir dir;
+  auto run_with = [&](const std::string& text) {
+    testing::write_text(dir / "t.json", text);
+    std::filesystem::copy(source_path("examples/tasks-operator.json"), dir / "tasks-operator.json",
+                          std::filesystem::copy_options::skip_existing);
+    std::filesystem::copy(source_path("examples/tasks-robot.json"), dir / "tasks-robot.json",
+                          std::filesystem::copy_options::skip_existing);
+    std::filesystem::copy(source_path("examples/fsr-5x3.table.json"), dir / "fsr-5x3.table.json",
+                          std::filesystem::copy_options::skip_existing);
+    return run_edgep4({"twin", (dir / "t.json").string(), "-o", (dir / "out").string()});
+  };
+  std::string text = exact_topology();
+  auto bad = text;
+  bad.replace(bad.find("\"delay_us\": 50"), 14, "\"delay_us\": -5");
+  auto r = run_with(bad);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("links.network.delay_us"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("-5"), std::string::npos) << r.err;
+
+  bad = text;
+  bad.replace(bad.find("\"tilt_deg\""), 10, "\"tilt_dge\"");
+  r = run_with(bad);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("tilt_dge"), std::string::npos) << r.err;
+
+  bad = text;
+  bad.replace(bad.find("\"feedback_hz\": 1000"), 19, "\"feedback_hz\": 1000, \"tid\": 9");
+  r = run_with(bad);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no pose_correction binding"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+}  // namespace
+}  // namespace edgep4
