@@ -27,6 +27,10 @@ if(EDGEP4_SANITIZE)
   # Sanitizer runs exist to catch UB in the per-packet code, so make every finding fatal.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Line tables only (after the build type's -g, so this level wins): a finding still names
+  # file and line, and CI's sanitizer build, the longest step of the run, spends far less
+  # time writing and linking full debug information for the JSON and fmt templates.
+  add_compile_options(-g1)
 endif()
 
 find_package(CLI11 REQUIRED)

@@ -145,6 +145,29 @@ TEST(Twin, NetworkCommandsAreWhatTheOperatorSwitchModelForwards) {
   EXPECT_EQ(r.find(TwinVariant::edge)->commands_sent, sent);
 }
 
+// A capture of commands plays like the trace it was made from: re-timed to start at 0, the
+// same frames at the same offsets, so every figure is the same.
+TEST(Twin, ACommandCapturePlaysLikeTheTraceItWasMadeFrom) {
+  ScratchDir dir;
+  const Topology from_trace = parse(exact_topology());
+  OperatorTraceOptions o = *from_trace.operator_host.trace;
+  o.start_ns = kSynthEpochNs;
+  OperatorTrace trace(o);
+  SynthSourceOf<OperatorTrace> source(trace);
+  write_synth_outputs(source, operator_to_robot_addressing({}), 100, dir / "commands.pcap", std::nullopt);
+  std::string text = exact_topology();
+  text.replace(text.find(R"("trace": {"task": "spiral", "jitter_us": 0})"),
+               std::string(R"("trace": {"task": "spiral", "jitter_us": 0})").size(),
+               "\"capture\": \"" + (dir / "commands.pcap").string() + "\"");
+  const Topology from_capture = parse(text);
+  ASSERT_FALSE(from_capture.operator_host.trace);
+  const nlohmann::json a = twin_to_json(from_trace, run_twin(from_trace, nullptr));
+  nlohmann::json b = twin_to_json(from_capture, run_twin(from_capture, nullptr));
+  b["topology"] = a["topology"];
+  EXPECT_EQ(a, b);
+  EXPECT_GT(a["runs"]["edge"]["commands_sent"].get<int>(), 1000);
+}
+
 TEST(Twin, LossOnTheNetworkStallsTheBaselineNotTheEdge) {
   // Every frame on the network is lost: the edge loop never crosses it, the operator never
   // hears of the tilt.
@@ -190,7 +213,27 @@ TEST(TwinCli, TheSameTopologyGivesByteIdenticalOutputs) {
                         "operator_baseline-host-operator.pcap", "no_suppression-link-network.pcap"})
     EXPECT_EQ(slurp(dir / "a" / f), slurp(dir / "b" / f)) << f;
   EXPECT_EQ(slurp(dir / "a.html"), slurp(dir / "b.html"));
-  EXPECT_NE(slurp(dir / "a.html").find("<svg"), std::string::npos);
+}
+
+TEST(TwinCli, TheHtmlTimelineShowsTheSummarysEventTimes) {
+  ScratchDir dir;
+  const auto r = run_edgep4({"twin", source_path("examples/topology-lab.json").string(), "--json",
+                             (dir / "s.json").string(), "--html", (dir / "t.html").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(slurp(dir / "s.json"));
+  const std::string html = slurp(dir / "t.html");
+  std::size_t svgs = 0;
+  for (auto p = html.find("<svg "); p != std::string::npos; p = html.find("<svg ", p + 1)) ++svgs;
+  EXPECT_EQ(svgs, 3u);  // tilt, corrections, network traffic
+  const auto& first = summary["runs"]["edge"]["events"][0];
+  ASSERT_TRUE(first["corrected_after_ns"].is_number());
+  // The text report and the page format the same figure the same way.
+  const double ns = first["corrected_after_ns"].get<double>();
+  const std::string shown = fmt::format("{:.2f} µs", ns / 1e3);
+  EXPECT_NE(html.find(shown), std::string::npos) << shown;
+  EXPECT_NE(r.out.find(shown), std::string::npos) << shown;
+  EXPECT_EQ(html.find(" src="), std::string::npos);  // nothing fetched: no scripts, images or frames
+  EXPECT_EQ(html.find("stylesheet"), std::string::npos);
 }
 
 TEST(TwinCli, BadTopologiesNameTheFileFieldAndValue) {
