@@ -42,6 +42,36 @@ pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
 # The eBPF target (lib/deploy/ebpf_object.cpp) loads, fills and attaches with libbpf (libbpf-dev).
 pkg_check_modules(LIBBPF REQUIRED IMPORTED_TARGET libbpf)
 
+# P4Runtime (lib/p4runtime): a client generated from the P4Runtime protos at build time. It is
+# built where protobuf, gRPC (grpc_cpp_plugin) and the protos are found, and left out with a
+# message elsewhere: everything else builds and passes without it.
+option(EDGEP4_P4RUNTIME "Build the P4Runtime client where protobuf, gRPC and the protos are found" ON)
+set(EDGEP4_P4RUNTIME_PROTO_DIR "${PROJECT_SOURCE_DIR}/../shared/p4tools/proto" CACHE PATH
+    "Directory holding p4/v1/p4runtime.proto, p4/config/v1/p4info.proto and google/rpc/status.proto")
+set(EDGEP4_HAVE_P4RUNTIME OFF)
+if(EDGEP4_P4RUNTIME)
+  pkg_check_modules(GRPCPP IMPORTED_TARGET grpc++)
+  pkg_check_modules(PROTOBUF IMPORTED_TARGET protobuf)
+  find_program(EDGEP4_PROTOC protoc)
+  find_program(EDGEP4_GRPC_CPP_PLUGIN grpc_cpp_plugin)
+  set(missing "")
+  if(NOT GRPCPP_FOUND OR NOT PROTOBUF_FOUND)
+    string(APPEND missing " libgrpc++-dev/libprotobuf-dev")
+  endif()
+  if(NOT EDGEP4_PROTOC OR NOT EDGEP4_GRPC_CPP_PLUGIN)
+    string(APPEND missing " protoc/grpc_cpp_plugin (protobuf-compiler, protobuf-compiler-grpc)")
+  endif()
+  if(NOT EXISTS "${EDGEP4_P4RUNTIME_PROTO_DIR}/p4/v1/p4runtime.proto")
+    string(APPEND missing " the P4Runtime protos (EDGEP4_P4RUNTIME_PROTO_DIR=${EDGEP4_P4RUNTIME_PROTO_DIR})")
+  endif()
+  if(missing STREQUAL "")
+    set(EDGEP4_HAVE_P4RUNTIME ON)
+    message(STATUS "P4Runtime client: built (protos from ${EDGEP4_P4RUNTIME_PROTO_DIR})")
+  else()
+    message(STATUS "P4Runtime client: left out, missing${missing}; the P4Runtime tests are not built")
+  endif()
+endif()
+
 add_subdirectory(lib)
 add_subdirectory(cli)
 if(EDGEP4_TESTS)

@@ -13,6 +13,7 @@
 #   analyze   telemetry captures to latency and traffic reports                     -> model wire base
 #   evaluate  sweeps of synthetic inputs through the model (evaluate pose)         -> synth model table wire base
 #   twin      the closed loop of both switches, links and hosts (twin)              -> analyze synth model table wire base
+#   p4runtime P4Runtime client (generated stubs), entities from runtime.json        -> base (built only with gRPC)
 #
 # docs/architecture.md draws the same map.
 function(edgep4_stage name)
@@ -34,6 +35,9 @@ add_subdirectory(deploy)
 add_subdirectory(analyze)
 add_subdirectory(evaluate)
 add_subdirectory(twin)
+if(EDGEP4_HAVE_P4RUNTIME)
+  add_subdirectory(p4runtime)
+endif()
 
 # Everything, for the CLI, the tests and the benchmarks.
 add_library(edgep4lib INTERFACE)

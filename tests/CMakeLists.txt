@@ -2,8 +2,15 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 # Tests mirror lib/: one folder per stage, plus the end-to-end README test at the top.
 file(GLOB_RECURSE EDGEP4_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+# The P4Runtime client is optional (top-level CMakeLists): its tests come with it.
+if(NOT EDGEP4_HAVE_P4RUNTIME)
+  list(FILTER EDGEP4_TEST_SOURCES EXCLUDE REGEX "/p4runtime/")
+endif()
 add_executable(edgep4_tests ${EDGEP4_TEST_SOURCES})
 target_link_libraries(edgep4_tests PRIVATE edgep4lib PkgConfig::PCAP GTest::gtest GTest::gtest_main)
+if(EDGEP4_HAVE_P4RUNTIME)
+  target_link_libraries(edgep4_tests PRIVATE edgep4_p4runtime)
+endif()
 # Shared fixtures (test_support.h, deploy_fakes.h, ...) are included by name from any folder.
 file(GLOB EDGEP4_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(FILTER EDGEP4_TEST_DIRS EXCLUDE REGEX "/(data|golden)$")
