@@ -45,12 +45,16 @@ int run_twin_command(const TwinOptions& o) {
 
   const TwinResult result = run_twin(topology, dir ? &*dir : nullptr);
   const std::string summary = json_text(twin_to_json(topology, result));
+  // All or nothing: the files are written and synced first (a full disk fails here, with
+  // every old output in place), then the directory is swapped in, then the files renamed.
+  if (json) json->write(summary);
+  if (html) html->write(render_twin_html(topology, result));
+  if (json) json->prepare();
+  if (html) html->prepare();
   if (dir) {
     dir->write_file("summary.json", summary);
     dir->commit();
   }
-  if (json) json->write(summary);
-  if (html) html->write(render_twin_html(topology, result));
   commit_together({json ? &*json : nullptr, html ? &*html : nullptr});
   if (!to_stdout(o.json) && !to_stdout(o.html)) std::cout << render_twin_text(topology, result);
   return 0;

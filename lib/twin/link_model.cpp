@@ -19,6 +19,10 @@ std::optional<std::uint64_t> LinkDirection::transmit(std::uint64_t send_ns, std:
     case JitterKind::exponential: jitter_ns = -std::log1p(-rng_.uniform()) * spec_.jitter_us * 1e3; break;
   }
   const std::uint64_t start = std::max(send_ns, busy_until_ns_);
+  if (start - send_ns > kMaxQueueNs) {
+    ++queue_drops_;
+    return std::nullopt;
+  }
   std::uint64_t serialise_ns = 0;
   if (spec_.bandwidth_mbps > 0)
     serialise_ns = static_cast<std::uint64_t>(std::llround(static_cast<double>(frame_bytes + kEthernetOverheadBytes) *

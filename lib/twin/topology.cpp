@@ -6,7 +6,10 @@
 #include <cmath>
 
 #include "error.h"
+#include "frame.h"
 #include "json_input.h"
+#include "model_rules.h"
+#include "pcap_io.h"
 
 namespace fs = std::filesystem;
 
@@ -50,6 +53,8 @@ LinkSpec parse_link(const JsonField& f, const std::string& name) {
   l.loss = number_in(f, "loss", 0, 0, 1);
   if (l.loss >= 1) f.at("loss").fail("must be below 1 (a link that loses everything carries no loop)");
   l.bandwidth_mbps = number_in(f, "bandwidth_mbps", 0, 0, 1e6);
+  if (l.bandwidth_mbps > 0 && l.bandwidth_mbps < 0.01)
+    f.at("bandwidth_mbps").fail("must be 0 (no serialisation delay) or at least 0.01 (10 kbit/s)");
   if (const auto j = f.find("jitter")) {
     j->expect_only_keys({"distribution", "us"});
     const std::string kind = j->get_string("distribution", "normal");
@@ -88,7 +93,48 @@ TaskConfig load_switch(const JsonField& switches, const std::string& name, const
   const JsonField tasks = s.at("tasks");
   fs::path file = tasks.as_string();
   if (file.is_relative()) file = base_dir / file;
-  return load_tasks(file);
+  TaskConfig c = load_tasks(file);
+  // The chain needs both directions through each switch: a frame the forwarding map drops
+  // would vanish from the loop.
+  const auto to_robot = rules::route(c.forwarding, c.operator_port);
+  const auto to_operator = rules::route(c.forwarding, c.robot_port);
+  if (to_robot != c.robot_port || to_operator != c.operator_port)
+    tasks.fail(fmt::format("{} must forward its operator port {} to its robot port {} and back (its forwarding sends "
+                           "{} -> {}, {} -> {})",
+                           c.source, c.operator_port, c.robot_port, c.operator_port,
+                           to_robot ? std::to_string(*to_robot) : "nothing", c.robot_port,
+                           to_operator ? std::to_string(*to_operator) : "nothing"));
+  return c;
+}
+
+// Every frame of a command capture must be a command the operator could send, in time order:
+// checked at load, so a wrong file is named before anything runs.
+void check_command_capture(const JsonField& field, const fs::path& file, const Topology& t) {
+  std::optional<PcapReader> opened;
+  try {
+    opened.emplace(file);
+  } catch (const InputError& e) {
+    field.fail(e.what());
+  }
+  PcapReader& reader = *opened;
+  const DecodeOptions options{{t.edge1.udp_port}, t.edge1.fsr_cells};
+  CapturedFrame f;
+  DecodedFrame d;
+  std::uint64_t n = 0, previous_ns = 0;
+  while (reader.next(f)) {
+    ++n;
+    auto bad = [&](const std::string& why) { field.fail(fmt::format("{}: frame {}: {}", file.string(), n, why)); };
+    if (f.bytes.size() < f.original_length) bad("cut by the capture's snap length: it cannot be sent again");
+    if (n > 1 && f.timestamp_ns < previous_ns) bad("earlier than the frame before it: commands must be in time order");
+    previous_ns = f.timestamp_ns;
+    const FrameStatus status = decode_edgep4_frame(f.bytes, options, d);
+    if (status != FrameStatus::ok)
+      bad(fmt::format("not an EdgeP4 command for edge1 (UDP port {}, {} FSR cells): {}", t.edge1.udp_port,
+                      t.edge1.fsr_cells, frame_status_name(status)));
+    if (wire::task_id_of(d.coordinates.tid) == t.robot_host.tid)
+      bad(fmt::format("task id {} is the robot's feedback tid, not a command", t.robot_host.tid));
+  }
+  if (n == 0) field.fail(fmt::format("{}: holds no frame", file.string()));
 }
 
 OperatorTraceOptions parse_trace(const JsonField& f, const Topology& t) {
@@ -134,7 +180,11 @@ Topology parse_topology(const std::string& text, const std::string& name, const 
                               t.edge1.fsr_cells, t.edge2.fsr_cells, t.edge1.udp_port, t.edge2.udp_port));
   if (t.edge1.scales.position_units_per_mm != t.edge2.scales.position_units_per_mm ||
       t.edge1.scales.quaternion_units != t.edge2.scales.quaternion_units)
-    switches.fail("edge1 and edge2 must use the same fixed-point scales");
+    switches.fail(fmt::format("edge1 ({}) and edge2 ({}) must use the same fixed-point scales: {:g} / {:g} units per mm, "
+                              "{:g} / {:g} quaternion units",
+                              t.edge1.source, t.edge2.source, t.edge1.scales.position_units_per_mm,
+                              t.edge2.scales.position_units_per_mm, t.edge1.scales.quaternion_units,
+                              t.edge2.scales.quaternion_units));
 
   const JsonField links = root.at("links");
   links.expect_only_keys({"operator", "network", "robot"});
@@ -176,6 +226,7 @@ Topology parse_topology(const std::string& text, const std::string& name, const 
       TiltEvent event;
       if (!e.has("at_s")) e.fail("needs at_s");
       event.at_s = number_in(e, "at_s", 0, 0, t.seconds);
+      if (event.at_s >= t.seconds) e.at("at_s").fail(fmt::format("must be before the end of the run ({:g} s)", t.seconds));
       if (event.at_s <= previous) e.at("at_s").fail("events must be in increasing time");
       previous = event.at_s;
       event.grip = parse_grip(e, true);
@@ -183,18 +234,17 @@ Topology parse_topology(const std::string& text, const std::string& name, const 
     }
   }
 
-  // The robot's feedback is bound on Edge Switch 2 to a pose-correction binding: its table
-  // gives the array the robot carries, and the operator baseline computes the same correction.
-  std::optional<std::size_t> pose;
-  for (std::size_t i = 0; i < t.edge2.bindings.size(); ++i) {
-    const TaskBinding& b = t.edge2.bindings[i];
-    if (b.kind == wire::TaskKind::pose_correction && b.task_id == r.tid &&
-        (!b.ingress_port || *b.ingress_port == t.edge2.robot_port))
-      pose = i;
-  }
-  if (!pose)
-    robot.fail(fmt::format("tid {}: edge2 ({}) has no pose_correction binding for it on its robot port {}", r.tid,
-                           t.edge2.source, t.edge2.robot_port));
+  // The robot's feedback must reach a pose-correction binding on Edge Switch 2, by the
+  // switch's own lookup (a port binding wins over a task-id one): its table gives the array
+  // the robot carries, and the operator baseline computes the same correction.
+  const int bound = rules::BindingIndex(t.edge2).bind_task(r.tid, t.edge2.robot_port);
+  if (bound < 0 || t.edge2.bindings[static_cast<std::size_t>(bound)].kind != wire::TaskKind::pose_correction)
+    robot.fail(fmt::format("tid {}: edge2 ({}) binds it on its robot port {} to {}, not to a pose_correction binding",
+                           r.tid, t.edge2.source, t.edge2.robot_port,
+                           bound < 0 ? std::string("nothing")
+                                     : fmt::format("'{}' ({})", t.edge2.bindings[static_cast<std::size_t>(bound)].name,
+                                                   wire::task_kind_name(t.edge2.bindings[static_cast<std::size_t>(bound)].kind))));
+  const std::optional<std::size_t> pose = static_cast<std::size_t>(bound);
   t.pose_binding = *pose;
   r.contact.geometry = t.edge2.bindings[*pose].pose.table.geometry;
   r.contact.seed = t.seed;
@@ -206,6 +256,7 @@ Topology parse_topology(const std::string& text, const std::string& name, const 
   }
   if (t.operator_host.trace && t.operator_host.trace->tid == r.tid)
     op.at("trace").fail(fmt::format("tid {} is the robot's feedback tid: commands need another", r.tid));
+  if (const auto c = op.find("capture")) check_command_capture(*c, t.operator_host.capture, t);
   return t;
 }
 

@@ -29,23 +29,42 @@ SvgSeries tilt_series(const TwinRun& r) {
   return s;
 }
 
-SvgSeries corrections_series(const TwinRun& r, double seconds) {
-  SvgSeries s{std::string(twin_variant_name(r.variant)), color_of(r.variant), {{0, 0}}};
-  double n = 0;
-  for (double t : r.corrections_s) {
-    s.points.emplace_back(t, n);
-    s.points.emplace_back(t, ++n);
+// At most this many points per timeline: bins are merged (summed) beyond it, so an hour-long
+// run draws as fast as a five-second one.
+constexpr std::size_t kMaxTimelinePoints = 2000;
+
+std::vector<std::pair<double, double>> merged_bins(const std::vector<std::uint64_t>& bins, bool cumulative) {
+  const std::size_t per_point = std::max<std::size_t>(1, (bins.size() + kMaxTimelinePoints - 1) / kMaxTimelinePoints);
+  std::vector<std::pair<double, double>> out;
+  double total = 0;
+  for (std::size_t i = 0; i < bins.size(); i += per_point) {
+    double sum = 0;
+    for (std::size_t j = i; j < std::min(bins.size(), i + per_point); ++j) sum += static_cast<double>(bins[j]);
+    total += sum;
+    out.emplace_back(static_cast<double>(i * kTimelineBinNs) * 1e-9, cumulative ? total : sum);
   }
-  s.points.emplace_back(seconds, n);
-  return s;
+  return out;
+}
+
+SvgSeries corrections_series(const TwinRun& r) {
+  return {std::string(twin_variant_name(r.variant)), color_of(r.variant), merged_bins(r.corrections_per_bin, true)};
 }
 
 SvgSeries traffic_series(const TwinRun& r) {
-  SvgSeries s{std::string(twin_variant_name(r.variant)), color_of(r.variant), {}};
-  for (std::size_t i = 0; i < r.network_commands_per_bin.size(); ++i)
-    s.points.emplace_back(static_cast<double>(i) * kTimelineBinSeconds,
-                          static_cast<double>(r.network_commands_per_bin[i]));
-  return s;
+  return {std::string(twin_variant_name(r.variant)), color_of(r.variant), merged_bins(r.network_commands_per_bin, false)};
+}
+
+std::string grip_text(const GripPose& g) {
+  if (g.state != GripState::tilted) return std::string(grip_state_name(g.state));
+  return g.offset_mm != 0 ? fmt::format("tilted {:g} deg, {:g} mm", g.tilt_deg, g.offset_mm)
+                          : fmt::format("tilted {:g} deg", g.tilt_deg);
+}
+
+std::string loop_row(const std::string& name, const LogLinearHistogram& h) {
+  const DistributionSummary d = summarize(h);
+  std::string r = "<tr>" + td(name) + td(std::to_string(d.count), true);
+  for (std::uint64_t v : {d.min, d.p50, d.p99, d.max}) r += td(d.count ? format_duration_ns(static_cast<double>(v)) : "-", true);
+  return r + "</tr>\n";
 }
 
 }  // namespace
@@ -63,16 +82,18 @@ std::string render_twin_html(const Topology& t, const TwinResult& result) {
 
   const TwinRun& edge = *result.find(TwinVariant::edge);
   const TwinRun* base = result.find(TwinVariant::operator_baseline);
+  h += "<h2>Pose-correction loop</h2>\n<table>\n<tr><th>feedback sent -> correction received</th><th>count</th>"
+       "<th>min</th><th>p50</th><th>p99</th><th>max</th></tr>\n";
+  h += loop_row("edge correction (clone)", edge.loop_ns);
+  if (base) h += loop_row("operator baseline", base->operator_loop_ns);
+  h += "</table>\n";
   h += "<h2>Grip events</h2>\n<table>\n<tr><th>at</th><th>grip</th><th>edge: corrected after</th>"
-       "<th>edge: straight after</th><th>operator told after</th>";
+       "<th>edge: straight after</th><th>edge: operator told after</th>";
   if (base) h += "<th>baseline: corrected after</th><th>baseline: straight after</th>";
   h += "</tr>\n";
   for (std::size_t i = 0; i < edge.events.size(); ++i) {
     const EventOutcome& e = edge.events[i];
-    const GripPose& g = e.event.grip;
-    const std::string grip = g.state == GripState::tilted ? fmt::format("tilted {:g} deg", g.tilt_deg)
-                                                          : std::string(grip_state_name(g.state));
-    h += "<tr>" + td(fmt::format("{:.3f} s", e.event.at_s), true) + td(grip) + td(after(e.corrected_ns), true) +
+    h += "<tr>" + td(fmt::format("{:.3f} s", e.event.at_s), true) + td(grip_text(e.event.grip)) + td(after(e.corrected_ns), true) +
          td(after(e.straight_ns), true) + td(after(e.operator_told_ns), true);
     if (base) h += td(after(base->events[i].corrected_ns), true) + td(after(base->events[i].straight_ns), true);
     h += "</tr>\n";
@@ -87,18 +108,36 @@ std::string render_twin_html(const Topology& t, const TwinResult& result) {
                    td(std::to_string(f.with_bytes), true), td("without"), td(std::to_string(f.without_frames), true),
                    td(std::to_string(f.without_bytes), true), f.reduction_percent());
 
+  h += "<h2>Frames</h2>\n<table>\n<tr><th>run</th>";
+  for (const LinkReport& l : edge.links) h += "<th>" + html_escape(l.name) + " link: sent / lost</th>";
+  h += "<th>corrections received / applied</th><th>dropped by a switch</th></tr>\n";
+  for (const TwinRun& r : result.runs) {
+    h += "<tr>" + td(std::string(twin_variant_name(r.variant)));
+    for (const LinkReport& l : r.links)
+      h += td(fmt::format("{} / {}", l.directions[0].frames + l.directions[1].frames,
+                          l.directions[0].lost + l.directions[1].lost), true);
+    std::uint64_t drops = 0;
+    for (const auto& by_reason : r.switch_drops)
+      for (const auto& [reason, n] : by_reason) drops += n;
+    h += td(fmt::format("{} / {}", r.corrections_received, r.corrections_applied), true) + td(std::to_string(drops), true) +
+         "</tr>\n";
+  }
+  h += "</table>\n";
+
   std::vector<SvgSeries> tilt, corrections, traffic;
   for (const TwinRun& r : result.runs) {
     if (r.variant != TwinVariant::no_suppression) {
       tilt.push_back(tilt_series(r));
-      corrections.push_back(corrections_series(r, t.seconds));
+      corrections.push_back(corrections_series(r));
     }
     if (r.variant != TwinVariant::operator_baseline) traffic.push_back(traffic_series(r));
   }
   h += "<h2>Timeline</h2>\n<div class=\"plots\">\n";
   h += svg_lines(tilt, {"Tool tilt in the gripper", "time (s)", "tilt (deg)", nullptr, nullptr});
   h += svg_lines(corrections, {"Corrections received by the robot", "time (s)", "corrections", nullptr, nullptr});
-  h += svg_lines(traffic, {fmt::format("Commands entering the network link per {:g} ms", kTimelineBinSeconds * 1e3),
+  const std::size_t bins = edge.network_commands_per_bin.size();
+  const std::size_t merged = std::max<std::size_t>(1, (bins + kMaxTimelinePoints - 1) / kMaxTimelinePoints);
+  h += svg_lines(traffic, {fmt::format("Commands entering the network link per {} ms", merged * kTimelineBinNs / 1'000'000),
                            "time (s)", "frames", nullptr, nullptr});
   h += "</div>\n<p class=\"note\">No tool held (grip empty or open) is drawn at 0 deg.</p>\n</body>\n</html>\n";
   return h;

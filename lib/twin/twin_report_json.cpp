@@ -27,7 +27,7 @@ json link_spec_json(const LinkSpec& l) {
 }
 
 json counts_json(const LinkCounts& c) {
-  return {{"frames", c.frames}, {"bytes", c.bytes}, {"lost", c.lost}, {"commands", c.commands},
+  return {{"frames", c.frames}, {"bytes", c.bytes}, {"lost", c.lost}, {"queue_drops", c.queue_drops}, {"commands", c.commands},
           {"command_bytes", c.command_bytes}};
 }
 
@@ -54,6 +54,7 @@ json run_json(const TwinRun& r) {
           {"corrections_applied", r.corrections_applied},
           {"operator_corrections_sent", r.operator_corrections_sent},
           {"unconnected_port_frames", r.unconnected_port_frames},
+          {"switch_drops", {{"edge1", r.switch_drops[0]}, {"edge2", r.switch_drops[1]}}},
           {"in_flight_at_end", r.in_flight_at_end},
           {"loop", {{"feedback", r.feedback_sent},
                     {"corrections", r.loop_matched + r.clones_without_feedback},

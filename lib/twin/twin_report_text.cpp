@@ -97,6 +97,8 @@ std::string render_twin_text(const Topology& topology, const TwinResult& result)
     if (r.variant == TwinVariant::operator_baseline)
       fmt::format_to(out, ", sent by the operator {}", r.operator_corrections_sent);
     if (r.unconnected_port_frames) fmt::format_to(out, ", {} to unconnected ports", r.unconnected_port_frames);
+    for (std::size_t sw = 0; sw < 2; ++sw)
+      for (const auto& [reason, n] : r.switch_drops[sw]) fmt::format_to(out, ", edge{} dropped {} ({})", sw + 1, n, reason);
     s += "\n";
   }
   return s;

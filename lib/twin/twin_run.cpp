@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 #include <queue>
+#include <tuple>
 
 #include "error.h"
 #include "frame.h"
@@ -41,6 +42,8 @@ using Bytes = std::vector<std::uint8_t>;
 enum class Node { operator_host, edge1, edge2, robot_host };
 enum class LinkId { operator_link = 0, network = 1, robot = 2 };
 
+constexpr std::uint64_t kNoFeedback = ~std::uint64_t{0};
+
 struct Event {
   enum class Kind { command_due, feedback_due, grip_change, regrip_done, operator_correction_due, transmit, arrive };
   std::uint64_t t = 0;
@@ -50,6 +53,7 @@ struct Event {
   int direction = kTowardRobot;
   std::uint64_t generation = 0;  // regrip_done: the grip it belongs to
   std::size_t index = 0;         // grip_change: the event
+  std::uint64_t feedback = kNoFeedback;  // the robot feedback this frame is, or answers (a clone, a correction)
   std::shared_ptr<const Bytes> frame;
   bool operator>(const Event& o) const { return t != o.t ? t > o.t : seq > o.seq; }
   Event&& with_link(LinkId l) && { link = l; return std::move(*this); }
@@ -57,6 +61,7 @@ struct Event {
   Event&& with_generation(std::uint64_t g) && { generation = g; return std::move(*this); }
   Event&& with_index(std::size_t i) && { index = i; return std::move(*this); }
   Event&& with_frame(std::shared_ptr<const Bytes> f) && { frame = std::move(f); return std::move(*this); }
+  Event&& with_feedback(std::uint64_t f) && { feedback = f; return std::move(*this); }
 };
 
 Event ev(std::uint64_t t, Event::Kind kind) {
@@ -102,6 +107,7 @@ class Twin {
         edge2_(edge2_config_),
         pose_(t.edge2.bindings[t.pose_binding].pose),
         robot_rng_(link_seed(t.seed, "robot-host", 0)),
+        gain_rng_(link_seed(t.seed, "fsr-gains", 0)),
         decode_{{t.edge2.udp_port}, t.edge2.fsr_cells},
         end_(kStart + ns_of_seconds(t.seconds)) {
     run_.variant = variant;
@@ -110,23 +116,25 @@ class Twin {
       run_.links[i].name = specs[i]->name;
       for (int d = 0; d < 2; ++d) links_[i][d].emplace(*specs[i], link_seed(t.seed, specs[i]->name, d));
     }
-    gains_ = fsr_gains(t.robot_host.contact.geometry.cells(), robot_rng_);
+    gains_ = fsr_gains(t.robot_host.contact.geometry.cells(), gain_rng_);
     const Geometry& g = t.robot_host.contact.geometry;
     const Quaternion& q = g.reference_orientation;
     quaternion_ = {quaternion_to_fixed(q.x, g.scales, "qx", "twin robot"), quaternion_to_fixed(q.y, g.scales, "qy", "twin robot"),
                    quaternion_to_fixed(q.z, g.scales, "qz", "twin robot"), quaternion_to_fixed(q.w, g.scales, "qw", "twin robot")};
-    run_.network_commands_per_bin.assign(static_cast<std::size_t>(std::ceil(t.seconds / kTimelineBinSeconds)), 0);
-    feedback_sent_ns_.assign(65536, 0);
-    feedback_pending_.assign(65536, false);
+    const std::size_t bins = static_cast<std::size_t>((end_ - kStart + kTimelineBinNs - 1) / kTimelineBinNs);
+    run_.network_commands_per_bin.assign(bins, 0);
+    run_.corrections_per_bin.assign(bins, 0);
+    feedback_.resize(kFeedbackWindow);
     if (out) open_captures(*out);
   }
 
   TwinRun run() {
     start_operator();
     schedule(ev(feedback_time(0), Event::Kind::feedback_due));
-    set_grip(kStart, t_.robot_host.initial, false);
+    set_grip(kStart, t_.robot_host.initial);
     for (std::size_t i = 0; i < t_.robot_host.events.size(); ++i) {
       run_.events.push_back(EventOutcome{t_.robot_host.events[i], {}, {}, {}});
+      event_start_ns_.push_back(kStart + ns_of_seconds(t_.robot_host.events[i].at_s));
       schedule(ev(kStart + ns_of_seconds(t_.robot_host.events[i].at_s), Event::Kind::grip_change).with_index(i));
     }
     while (!queue_.empty()) {
@@ -158,13 +166,13 @@ class Twin {
       case Event::Kind::feedback_due: send_feedback(e.t); break;
       case Event::Kind::grip_change: {
         current_event_ = static_cast<int>(e.index);
-        set_grip(e.t, t_.robot_host.events[e.index].grip, true);
+        set_grip(e.t, t_.robot_host.events[e.index].grip);
         break;
       }
       case Event::Kind::regrip_done:
         if (e.generation == grip_generation_) straighten(e.t);
         break;
-      case Event::Kind::operator_correction_due: send_from_host(Node::operator_host, e.t, e.frame); break;
+      case Event::Kind::operator_correction_due: send_from_host(Node::operator_host, e.t, e.frame, e.feedback); break;
       case Event::Kind::transmit: transmit(e); break;
       case Event::Kind::arrive: arrive(e); break;
     }
@@ -205,8 +213,8 @@ class Twin {
     return std::nullopt;
   }
 
-  void put_on_link(LinkId link, int direction, std::uint64_t t, std::shared_ptr<const Bytes> frame) {
-    schedule(ev(t, Event::Kind::transmit).with_link(link).with_direction(direction).with_frame(std::move(frame)));
+  void put_on_link(LinkId link, int direction, std::uint64_t t, std::shared_ptr<const Bytes> frame, std::uint64_t feedback) {
+    schedule(ev(t, Event::Kind::transmit).with_link(link).with_direction(direction).with_frame(std::move(frame)).with_feedback(feedback));
   }
 
   void transmit(const Event& e) {
@@ -222,16 +230,19 @@ class Twin {
       ++c.commands;
       c.command_bytes += e.frame->size() + wire::kEthernetFcsBytes;
       if (e.link == LinkId::network) {
-        const auto bin = static_cast<std::size_t>(static_cast<double>(e.t - kStart) * 1e-9 / kTimelineBinSeconds);
+        const auto bin = static_cast<std::size_t>((e.t - kStart) / kTimelineBinNs);
         if (bin < run_.network_commands_per_bin.size()) ++run_.network_commands_per_bin[bin];
       }
     }
-    const std::optional<std::uint64_t> at = links_[li][e.direction]->transmit(e.t, e.frame->size());
+    LinkDirection& link = *links_[li][e.direction];
+    const std::uint64_t queue_drops = link.queue_drops();
+    const std::optional<std::uint64_t> at = link.transmit(e.t, e.frame->size());
     if (!at) {
       ++c.lost;
+      c.queue_drops += link.queue_drops() - queue_drops;
       return;
     }
-    schedule(ev(*at, Event::Kind::arrive).with_link(e.link).with_direction(e.direction).with_frame(e.frame));
+    schedule(ev(*at, Event::Kind::arrive).with_link(e.link).with_direction(e.direction).with_frame(e.frame).with_feedback(e.feedback));
   }
 
   void arrive(const Event& e) {
@@ -239,14 +250,14 @@ class Twin {
     switch (e.link) {
       case LinkId::operator_link:
         if (e.direction == kTowardRobot) through_switch(Node::edge1, edge1_, edge1_config_.operator_port, e);
-        else operator_receives(e.t, *e.frame);
+        else operator_receives(e.t, *e.frame, e.feedback);
         break;
       case LinkId::network:
         if (e.direction == kTowardRobot) through_switch(Node::edge2, edge2_, edge2_config_.operator_port, e);
         else through_switch(Node::edge1, edge1_, edge1_config_.robot_port, e);
         break;
       case LinkId::robot:
-        if (e.direction == kTowardRobot) robot_receives(e.t, *e.frame);
+        if (e.direction == kTowardRobot) robot_receives(e.t, *e.frame, e.feedback);
         else through_switch(Node::edge2, edge2_, edge2_config_.robot_port, e);
         break;
     }
@@ -255,6 +266,10 @@ class Twin {
   void through_switch(Node node, SwitchModel& model, std::uint16_t port, const Event& e) {
     const IngressFrame in{*e.frame, static_cast<std::uint32_t>(e.frame->size()), e.t, port};
     const Decision& d = model.process(in);
+    // A frame a switch drops is gone from the loop: counted by reason, except the drops that
+    // are the tremor filter's job.
+    if (d.egress_count == 0 && d.reason != Reason::below_threshold)
+      ++run_.switch_drops[node == Node::edge1 ? 0 : 1][std::string(reason_name(d.reason, d.frame_status))];
     for (const EgressFrame& out : d.emitted()) {
       const std::optional<Hop> hop = hop_from(node, out.port);
       if (!hop) {
@@ -262,14 +277,32 @@ class Twin {
         continue;
       }
       put_on_link(hop->link, hop->direction, out.timestamp_ns,
-                  std::make_shared<const Bytes>(out.bytes.begin(), out.bytes.end()));
+                  std::make_shared<const Bytes>(out.bytes.begin(), out.bytes.end()), e.feedback);
     }
   }
 
-  void send_from_host(Node host, std::uint64_t t, std::shared_ptr<const Bytes> frame) {
+  void send_from_host(Node host, std::uint64_t t, std::shared_ptr<const Bytes> frame, std::uint64_t feedback) {
     capture(host == Node::operator_host ? kHostOperator : kHostRobot, t, *frame);
     const Hop hop = *hop_from(host, 0);
-    put_on_link(hop.link, hop.direction, t, std::move(frame));
+    put_on_link(hop.link, hop.direction, t, std::move(frame), feedback);
+  }
+
+  // ---- feedback bookkeeping -----------------------------------------------------------
+  // What the robot knew when it sent feedback `index`: the twin follows each frame by its
+  // 64-bit index (the 16-bit SID on the wire wraps), over a window of recent feedback.
+  struct FeedbackRecord {
+    std::uint64_t index = kNoFeedback;
+    std::uint64_t sent_ns = 0;
+    std::uint64_t generation = 0;  // of the grip it reported
+    int event = -1;                // the event whose grip it reported
+    bool bad = false;              // tilted or empty: a grip the operator is to hear about
+    bool clone_matched = false, operator_matched = false;
+  };
+  static constexpr std::size_t kFeedbackWindow = std::size_t{1} << 20;
+  FeedbackRecord* feedback_record(std::uint64_t index) {
+    if (index == kNoFeedback) return nullptr;
+    FeedbackRecord& r = feedback_[index & (kFeedbackWindow - 1)];
+    return r.index == index ? &r : nullptr;
   }
 
   // ---- operator host ------------------------------------------------------------------
@@ -309,11 +342,11 @@ class Twin {
 
   void send_next_command(std::uint64_t t) {
     ++run_.commands_sent;
-    send_from_host(Node::operator_host, t, next_command_);
+    send_from_host(Node::operator_host, t, next_command_, kNoFeedback);
     schedule_next_command();
   }
 
-  void operator_receives(std::uint64_t t, const Bytes& frame) {
+  void operator_receives(std::uint64_t t, const Bytes& frame, std::uint64_t feedback) {
     capture(kHostOperator, t, frame);
     DecodedFrame d;
     if (decode_edgep4_frame(frame, decode_, d) != FrameStatus::ok) return;
@@ -332,6 +365,9 @@ class Twin {
       if (entry && entry->action == PoseAction::grip_ok && rules::trust_grip_ok(scan)) operator_armed_ = true;
       if (entry && (entry->action == PoseAction::correct || entry->action == PoseAction::no_tool)) bad_grip = true;
       if (entry && entry->action == PoseAction::correct) {
+        // A crooked grip other than the one last corrected is a new slip: correct it at once.
+        if (last_corrected_key_ != std::make_tuple(scan.se, scan.es, scan.all_active)) operator_armed_ = true;
+        last_corrected_key_ = std::make_tuple(scan.se, scan.es, scan.all_active);
         correction = m;
         correction->tid = wire::with_grip_status(m.tid, wire::GripStatus::none);
         rules::pose_correct(*correction, entry->fixed);
@@ -340,10 +376,11 @@ class Twin {
       const wire::GripStatus s = wire::grip_status_of(m.tid);
       bad_grip = s == wire::GripStatus::corrected || s == wire::GripStatus::no_tool;
     }
-    // Told about the event: the first bad grip reported by feedback the robot sent after it.
-    if (bad_grip && current_event_ >= 0 && feedback_sent_ns_[m.sid] >= event_start_ns_) {
-      EventOutcome& ev = run_.events[static_cast<std::size_t>(current_event_)];
-      if (!ev.operator_told_ns) ev.operator_told_ns = t - event_start_ns_;
+    // Told about an event: the first report of a bad grip by feedback sent under that event.
+    const FeedbackRecord* sent = feedback_record(feedback);
+    if (bad_grip && sent && sent->bad && sent->event >= 0) {
+      EventOutcome& ev = run_.events[static_cast<std::size_t>(sent->event)];
+      if (!ev.operator_told_ns) ev.operator_told_ns = t - event_start_ns_[static_cast<std::size_t>(sent->event)];
     }
     if (!correction) return;
     const OperatorBaseline& b = *t_.operator_host.baseline;
@@ -353,7 +390,9 @@ class Twin {
     const std::uint64_t send = t + ns_of_seconds(b.reaction_ms / 1e3);
     last_operator_correction_ns_ = send;
     ++run_.operator_corrections_sent;
-    schedule(ev(send, Event::Kind::operator_correction_due).with_frame(std::make_shared<const Bytes>(build_edgep4_frame(operator_to_robot_addressing({}), *correction))));
+    schedule(ev(send, Event::Kind::operator_correction_due)
+                 .with_frame(std::make_shared<const Bytes>(build_edgep4_frame(operator_to_robot_addressing({}), *correction)))
+                 .with_feedback(feedback));
   }
 
   // ---- robot host ---------------------------------------------------------------------
@@ -363,10 +402,9 @@ class Twin {
     return kStart + static_cast<std::uint64_t>(std::llround(std::max(0.0, static_cast<double>(index) * period + jitter)));
   }
 
-  void set_grip(std::uint64_t t, const GripPose& g, bool from_event) {
+  void set_grip(std::uint64_t t, const GripPose& g) {
     grip_ = g;
     ++grip_generation_;  // a regrip under way belonged to the previous grip
-    if (from_event) event_start_ns_ = t;
     record_tilt(t);
   }
 
@@ -384,7 +422,7 @@ class Twin {
     record_tilt(t);
     if (current_event_ >= 0) {
       EventOutcome& ev = run_.events[static_cast<std::size_t>(current_event_)];
-      if (!ev.straight_ns) ev.straight_ns = t - event_start_ns_;
+      if (!ev.straight_ns) ev.straight_ns = t - event_start_ns_[static_cast<std::size_t>(current_event_)];
     }
   }
 
@@ -402,16 +440,21 @@ class Twin {
     const GripTraceOptions contact = contact_for(t_.robot_host.contact, grip_);
     m.fsr_count = static_cast<std::uint16_t>(contact.geometry.cells());
     const bool closed = grip_.state != GripState::open;
+    // The sensor noise of frame i is drawn from its own seed, so every run reads the same noise
+    // for the same frame under the same grip, whatever the grips before it drew.
+    PortableRandom noise(link_seed(t_.seed ^ feedback_index_, "fsr-noise", 0));
     for (unsigned c = 0; c < m.fsr_count; ++c)
-      m.fsr[c] = fsr_reading(contact, gains_[c], closed ? contact_coverage(contact, c) : 0.0, robot_rng_);
-    feedback_sent_ns_[m.sid] = t;
-    feedback_pending_[m.sid] = true;
+      m.fsr[c] = fsr_reading(contact, gains_[c], closed ? contact_coverage(contact, c) : 0.0, noise);
+    FeedbackRecord& r = feedback_[feedback_index_ & (kFeedbackWindow - 1)];
+    r = FeedbackRecord{feedback_index_, t, grip_generation_, current_event_,
+                       grip_.state == GripState::tilted || grip_.state == GripState::empty, false, false};
     ++run_.feedback_sent;
-    send_from_host(Node::robot_host, t, std::make_shared<const Bytes>(build_edgep4_frame(robot_to_operator_addressing({}), m)));
+    send_from_host(Node::robot_host, t, std::make_shared<const Bytes>(build_edgep4_frame(robot_to_operator_addressing({}), m)),
+                   feedback_index_);
     schedule(ev(feedback_time(++feedback_index_), Event::Kind::feedback_due));
   }
 
-  void robot_receives(std::uint64_t t, const Bytes& frame) {
+  void robot_receives(std::uint64_t t, const Bytes& frame, std::uint64_t feedback) {
     capture(kHostRobot, t, frame);
     DecodedFrame d;
     if (decode_edgep4_frame(frame, decode_, d) != FrameStatus::ok) return;
@@ -424,29 +467,32 @@ class Twin {
       return;
     }
     ++run_.corrections_received;
+    const std::size_t bin = static_cast<std::size_t>((t - kStart) / kTimelineBinNs);
+    if (bin < run_.corrections_per_bin.size()) ++run_.corrections_per_bin[bin];
     const bool clone = d.has_telemetry && (d.telemetry.flags & wire::kFlagClone);
-    if (feedback_pending_[m.sid]) {
-      LogLinearHistogram& h = clone ? run_.loop_ns : run_.operator_loop_ns;
-      h.record(t - feedback_sent_ns_[m.sid]);
-      if (clone) {
-        ++run_.loop_matched;
-        feedback_pending_[m.sid] = false;
-      }
+    FeedbackRecord* answered = feedback_record(feedback);
+    if (answered && !(clone ? answered->clone_matched : answered->operator_matched)) {
+      (clone ? run_.loop_ns : run_.operator_loop_ns).record(t - answered->sent_ns);
+      (clone ? answered->clone_matched : answered->operator_matched) = true;
+      if (clone) ++run_.loop_matched;
     } else if (clone) {
       ++run_.clones_without_feedback;
     }
-    run_.corrections_s.push_back(static_cast<double>(t - kStart) * 1e-9);
-    // The corrected pose becomes the tool's: position and orientation as the correction says.
+    // Only a correction computed from the grip the tool still has, and not already being
+    // applied, moves the tool: the ones for feedback sent before (or during) a regrip, or under
+    // an earlier grip, describe a pose the tool is no longer in.
+    if (!answered || answered->generation != grip_generation_ || grip_.state != GripState::tilted ||
+        regripping_generation_ == grip_generation_)
+      return;
     for (int k = 0; k < 3; ++k) offset_[k] = static_cast<std::int16_t>(std::clamp(
                                     (k == 0 ? m.x : k == 1 ? m.y : m.z) - command_[k], -32768, 32767));
     position_ = {m.x, m.y, m.z};
     quaternion_ = {m.qx, m.qy, m.qz, m.qw};
-    if (grip_.state != GripState::tilted || regripping_generation_ == grip_generation_) return;
     ++run_.corrections_applied;
     regripping_generation_ = grip_generation_;
-    if (current_event_ >= 0) {
-      EventOutcome& ev = run_.events[static_cast<std::size_t>(current_event_)];
-      if (!ev.corrected_ns) ev.corrected_ns = t - event_start_ns_;
+    if (answered->event >= 0) {
+      EventOutcome& ev = run_.events[static_cast<std::size_t>(answered->event)];
+      if (!ev.corrected_ns) ev.corrected_ns = t - event_start_ns_[static_cast<std::size_t>(answered->event)];
     }
     const std::uint64_t done = t + ns_of_seconds(t_.robot_host.regrip_ms / 1e3);
     if (done == t) straighten(t);
@@ -457,7 +503,8 @@ class Twin {
   TaskConfig edge1_config_, edge2_config_;
   SwitchModel edge1_, edge2_;
   const PoseParams& pose_;
-  PortableRandom robot_rng_;
+  PortableRandom robot_rng_;  // feedback timing
+  PortableRandom gain_rng_;
   DecodeOptions decode_;
   std::uint64_t end_;
   TwinRun run_;
@@ -471,16 +518,16 @@ class Twin {
   std::optional<std::uint64_t> capture_first_ns_;
   std::shared_ptr<const Bytes> next_command_;
   bool operator_armed_ = true;
+  std::optional<std::tuple<std::uint16_t, std::uint16_t, bool>> last_corrected_key_;  // (se, es, all_active)
   std::optional<std::uint64_t> last_operator_correction_ns_;
 
   std::vector<double> gains_;
   GripPose grip_;
   std::uint64_t grip_generation_ = 0, regripping_generation_ = 0;
   int current_event_ = -1;
-  std::uint64_t event_start_ns_ = 0;
+  std::vector<std::uint64_t> event_start_ns_;
   std::uint64_t feedback_index_ = 0;
-  std::vector<std::uint64_t> feedback_sent_ns_;
-  std::vector<bool> feedback_pending_;
+  std::vector<FeedbackRecord> feedback_;
   std::array<std::int16_t, 3> command_{};
   std::array<std::int16_t, 3> offset_{};
   std::array<std::int16_t, 3> position_{};

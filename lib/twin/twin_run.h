@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -26,7 +27,8 @@ std::string_view twin_variant_name(TwinVariant v);
 struct LinkCounts {
   std::uint64_t frames = 0;  // put on the link
   std::uint64_t bytes = 0;   // their captured bytes plus FCS, as analyze and simulate count
-  std::uint64_t lost = 0;
+  std::uint64_t lost = 0;         // random loss and queue drops
+  std::uint64_t queue_drops = 0;  // of those: the frame would have waited more than kMaxQueueNs
   std::uint64_t commands = 0, command_bytes = 0;  // the operator's commands among them
 };
 enum LinkDirectionIndex { kTowardRobot = 0, kTowardOperator = 1 };
@@ -52,6 +54,8 @@ struct TwinRun {
   std::uint64_t corrections_applied = 0;    // that found the tool crooked and straightened it
   std::uint64_t operator_corrections_sent = 0;
   std::uint64_t unconnected_port_frames = 0;  // a switch sent a frame to a port with no link
+  // Frames a switch dropped, by reason (edge1, edge2); below_threshold (tremor) is left out.
+  std::array<std::map<std::string, std::uint64_t>, 2> switch_drops;
   std::uint64_t in_flight_at_end = 0;
   // Feedback sent -> pose-correction clone received at the robot host, same SID: what
   // analyze's loop report measures on host-robot.pcap.
@@ -60,10 +64,11 @@ struct TwinRun {
   // Feedback sent -> the operator's correction for it received (operator baseline).
   LogLinearHistogram operator_loop_ns;
   std::vector<EventOutcome> events;
-  // Timeline: the tool's tilt (deg; NaN while no tool is held) at each change, the times
-  // corrections reached the robot, and commands entering the network link per bin.
+  // Timeline: the tool's tilt (deg; NaN while no tool is held) at each change; per bin of
+  // kTimelineBinNs, the corrections that reached the robot and the commands entering the
+  // network link.
   std::vector<std::pair<double, double>> tilt_deg;
-  std::vector<double> corrections_s;
+  std::vector<std::uint64_t> corrections_per_bin;
   std::vector<std::uint64_t> network_commands_per_bin;
 };
 
@@ -72,7 +77,7 @@ struct TwinResult {
   const TwinRun* find(TwinVariant v) const;
 };
 
-inline constexpr double kTimelineBinSeconds = 0.01;
+inline constexpr std::uint64_t kTimelineBinNs = 10'000'000;
 
 // Runs every variant. With `out_dir`, writes each variant's captures into it as
 // <variant>-host-operator.pcap, <variant>-host-robot.pcap (what a capture on that host's NIC

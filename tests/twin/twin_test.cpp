@@ -10,6 +10,11 @@
 #include "error.h"
 #include "link_model.h"
 #include "output_directory.h"
+#include "pcap_io.h"
+#include "frame.h"
+#include <array>
+#include <map>
+#include <set>
 #include "switch_model.h"
 #include "synth.h"
 #include "test_support.h"
@@ -119,6 +124,73 @@ TEST(Twin, RegripTimeDelaysTheStraightToolNotTheCorrection) {
   // Crooked feedback keeps coming during the regrip: each gets a clone, only the first is applied.
   EXPECT_GE(edge.loop_matched, 39u);
   EXPECT_EQ(edge.corrections_applied, 1u);
+}
+
+// The robot's feedback positions by SID, from the robot host's capture of a run.
+std::map<std::uint16_t, std::array<std::int16_t, 3>> feedback_positions(const Topology& t, const std::filesystem::path& dir) {
+  {
+    OutputDirectory out(dir, "twin", "--out");
+    run_twin(t, &out);
+    out.commit();
+  }
+  PcapReader reader(dir / "edge-host-robot.pcap");
+  CapturedFrame f;
+  DecodedFrame d;
+  const DecodeOptions options{{t.edge2.udp_port}, t.edge2.fsr_cells};
+  std::map<std::uint16_t, std::array<std::int16_t, 3>> out;
+  while (reader.next(f))
+    if (decode_edgep4_frame(f.bytes, options, d) == FrameStatus::ok && !d.has_telemetry &&
+        wire::task_id_of(d.coordinates.tid) == t.robot_host.tid)
+      out[d.coordinates.sid] = {d.coordinates.x, d.coordinates.y, d.coordinates.z};
+  return out;
+}
+
+// The clones for feedback sent during a regrip carry the already-corrected pose plus the
+// correction again: applied, they would walk the tool off (each adds dx once more). Only the
+// first moves it, so with links of fixed delay the robot reports the same positions as when the
+// regrip is instant and no further clone comes.
+TEST(Twin, CorrectionsDuringARegripDoNotMoveTheTool) {
+  ScratchDir dir;
+  const auto slow = feedback_positions(parse(exact_topology(R"(, "regrip_ms": 200)")), dir / "slow");
+  const auto instant = feedback_positions(parse(exact_topology()), dir / "instant");
+  ASSERT_EQ(slow.size(), instant.size());
+  EXPECT_TRUE(slow == instant);
+}
+
+// A second slip before the first is corrected: each correction and report is credited to the
+// event whose feedback it answers, and a correction computed for the earlier grip does not move
+// the tool out of the later one.
+TEST(Twin, CorrectionsBelongToTheEventOfTheFeedbackTheyAnswer) {
+  std::string text = exact_topology("", R"({"delay_us": 20000})");
+  text.replace(text.find(R"([{"at_s": 1.0003, "tilt_deg": 30}])"), std::string(R"([{"at_s": 1.0003, "tilt_deg": 30}])").size(),
+               R"([{"at_s": 1.0003, "tilt_deg": 30}, {"at_s": 1.0203, "tilt_deg": -20, "offset_mm": 2}])");
+  const TwinResult r = run_twin(parse(text), nullptr);
+  const TwinRun& base = *r.find(TwinVariant::operator_baseline);
+  ASSERT_EQ(base.events.size(), 2u);
+  // One way robot -> operator: 25 us + 120 ns + 20 ms + 120 ns + 25 us = 20.05024 ms. The 30 deg
+  // report reaches the operator 0.7 ms + one way after its slip; its correction comes back after
+  // the second slip, so it fixes nothing and counts for neither event.
+  EXPECT_EQ(base.events[0].operator_told_ns, 700'000u + 20'050'240u);
+  EXPECT_FALSE(base.events[0].corrected_ns);
+  // The second slip is reported by its own feedback (a new crooked grip: the operator corrects
+  // it at once) and corrected a round trip after its first feedback.
+  EXPECT_EQ(base.events[1].operator_told_ns, 700'000u + 20'050'240u);
+  EXPECT_EQ(base.events[1].corrected_ns, 700'000u + 2 * 20'050'240u);
+}
+
+TEST(Twin, ASwitchThatDropsTheOperatorsCorrectionsIsCounted) {
+  ScratchDir dir;
+  auto tasks = nlohmann::json::parse(slurp(source_path("examples/tasks-robot.json")));
+  tasks["unknown_tid"] = "drop";  // the operator's corrections arrive with the robot's tid on the operator port
+  tasks["bindings"][0]["table"] = source_path("examples/fsr-5x3.table.json").string();
+  testing::write_text(dir / "robot.json", tasks.dump());
+  std::string text = exact_topology();
+  text.replace(text.find("\"tasks-robot.json\""), 18, "\"" + (dir / "robot.json").string() + "\"");
+  const TwinResult r = run_twin(parse(text), nullptr);
+  const TwinRun& base = *r.find(TwinVariant::operator_baseline);
+  EXPECT_FALSE(base.events[0].corrected_ns);
+  EXPECT_EQ(base.switch_drops[1].at("unknown_tid"), base.operator_corrections_sent);
+  EXPECT_GE(base.operator_corrections_sent, 1u);
 }
 
 // The commands that cross the network are exactly those Edge Switch 1's model forwards when the
@@ -262,11 +334,27 @@ TEST(TwinCli, BadTopologiesNameTheFileFieldAndValue) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("tilt_dge"), std::string::npos) << r.err;
 
+  // A command capture holding the robot's own feedback is refused at load, by frame.
+  {
+    Topology lab = load_topology(source_path("examples/topology-lab.json"));
+    OutputDirectory out(dir / "lab", "twin", "--out");
+    run_twin(lab, &out);
+    out.commit();
+  }
+  bad = text;
+  bad.replace(bad.find(R"("trace": {"task": "spiral", "jitter_us": 0})"),
+              std::string(R"("trace": {"task": "spiral", "jitter_us": 0})").size(),
+              "\"capture\": \"" + (dir / "lab" / "edge-host-robot.pcap").string() + "\"");
+  r = run_with(bad);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("field 'operator.capture'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("frame 1: task id 2 is the robot's feedback tid"), std::string::npos) << r.err;
+
   bad = text;
   bad.replace(bad.find("\"feedback_hz\": 1000"), 19, "\"feedback_hz\": 1000, \"tid\": 9");
   r = run_with(bad);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("no pose_correction binding"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("binds it on its robot port 1 to nothing, not to a pose_correction binding"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
 }
 
