@@ -310,6 +310,22 @@ std::vector<double> fsr_gains(unsigned cells, PortableRandom& rng) {
   return gains;
 }
 
+CoordinateMetadata robot_feedback_header(std::uint16_t sid, std::uint16_t tid, const std::array<std::int16_t, 3>& position,
+                                         const std::array<std::int16_t, 4>& quaternion, unsigned cells) {
+  CoordinateMetadata m;
+  m.sid = sid;
+  m.tid = tid;
+  m.x = position[0];
+  m.y = position[1];
+  m.z = position[2];
+  m.qx = quaternion[0];
+  m.qy = quaternion[1];
+  m.qz = quaternion[2];
+  m.qw = quaternion[3];
+  m.fsr_count = static_cast<std::uint16_t>(cells);
+  return m;
+}
+
 double GripTrace::coverage(unsigned cell) const { return contact_coverage(o_, cell); }
 
 bool GripTrace::closed_at(std::uint64_t index) const {
@@ -323,17 +339,7 @@ bool GripTrace::next(SynthFrame& out) {
   const bool closed = closed_at(i);
 
   CoordinateMetadata& m = out.m;
-  m = CoordinateMetadata{};
-  m.sid = static_cast<std::uint16_t>(i);
-  m.tid = o_.tid;
-  m.x = position_[0];
-  m.y = position_[1];
-  m.z = position_[2];
-  m.qx = quaternion_[0];
-  m.qy = quaternion_[1];
-  m.qz = quaternion_[2];
-  m.qw = quaternion_[3];
-  m.fsr_count = static_cast<std::uint16_t>(o_.geometry.cells());
+  m = robot_feedback_header(static_cast<std::uint16_t>(i), o_.tid, position_, quaternion_, o_.geometry.cells());
   for (unsigned c = 0; c < o_.geometry.cells(); ++c) m.fsr[c] = fsr_reading(o_, gain_[c], closed ? coverage(c) : 0.0, rng_);
   return true;
 }

@@ -121,6 +121,10 @@ ToolAxis tool_axis(const GripTraceOptions& options);
 double contact_coverage(const GripTraceOptions& options, unsigned cell);
 std::uint16_t fsr_reading(const GripTraceOptions& options, double gain, double cover, PortableRandom& rng);
 std::vector<double> fsr_gains(unsigned cells, PortableRandom& rng);
+// A robot feedback frame's header before the readings: SID, TID, the tool pose, `cells` FSR
+// fields at 0.
+CoordinateMetadata robot_feedback_header(std::uint16_t sid, std::uint16_t tid, const std::array<std::int16_t, 3>& position,
+                                         const std::array<std::int16_t, 4>& quaternion, unsigned cells);
 
 class GripTrace {
  public:

@@ -427,18 +427,9 @@ class Twin {
   }
 
   void send_feedback(std::uint64_t t) {
-    CoordinateMetadata m;
-    m.sid = static_cast<std::uint16_t>(feedback_index_);
-    m.tid = t_.robot_host.tid;
-    m.x = position_[0];
-    m.y = position_[1];
-    m.z = position_[2];
-    m.qx = quaternion_[0];
-    m.qy = quaternion_[1];
-    m.qz = quaternion_[2];
-    m.qw = quaternion_[3];
     const GripTraceOptions contact = contact_for(t_.robot_host.contact, grip_);
-    m.fsr_count = static_cast<std::uint16_t>(contact.geometry.cells());
+    CoordinateMetadata m = robot_feedback_header(static_cast<std::uint16_t>(feedback_index_), t_.robot_host.tid,
+                                                 position_, quaternion_, contact.geometry.cells());
     const bool closed = grip_.state != GripState::open;
     // The sensor noise of frame i is drawn from its own seed, so every run reads the same noise
     // for the same frame under the same grip, whatever the grips before it drew.
