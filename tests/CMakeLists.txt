@@ -4,7 +4,7 @@ include(GoogleTest)
 file(GLOB_RECURSE EDGEP4_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 # The P4Runtime client is optional (top-level CMakeLists): its tests come with it.
 if(NOT EDGEP4_HAVE_P4RUNTIME)
-  list(FILTER EDGEP4_TEST_SOURCES EXCLUDE REGEX "/p4runtime/")
+  list(FILTER EDGEP4_TEST_SOURCES EXCLUDE REGEX "^${CMAKE_CURRENT_SOURCE_DIR}/p4runtime/")
 endif()
 add_executable(edgep4_tests ${EDGEP4_TEST_SOURCES})
 target_link_libraries(edgep4_tests PRIVATE edgep4lib PkgConfig::PCAP GTest::gtest GTest::gtest_main)

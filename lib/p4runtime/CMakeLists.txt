@@ -19,7 +19,7 @@ add_custom_command(
   COMMAND ${EDGEP4_PROTOC} -I "${proto_dir}" --cpp_out "${gen_dir}" ${protos}
   COMMAND ${EDGEP4_PROTOC} -I "${proto_dir}" --grpc_out "${gen_dir}"
           "--plugin=protoc-gen-grpc=${EDGEP4_GRPC_CPP_PLUGIN}" p4/v1/p4runtime.proto
-  DEPENDS ${inputs}
+  DEPENDS ${inputs} ${EDGEP4_PROTOC} ${EDGEP4_GRPC_CPP_PLUGIN}
   COMMENT "Generating the P4Runtime stubs from ${proto_dir}"
   VERBATIM)
 list(FILTER generated INCLUDE REGEX "\\.cc$")

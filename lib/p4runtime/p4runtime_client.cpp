@@ -50,7 +50,14 @@ std::vector<UpdateError> failed_updates_of(const grpc::Status& status) {
 Client::Client(const std::string& address, std::uint64_t device_id, ElectionId election_id,
                std::chrono::milliseconds timeout)
     : address_(address), device_id_(device_id), election_id_(election_id) {
-  channel_ = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+  // A failed batch reports one p4.v1.Error per update in the trailing metadata, and a Read of a
+  // full pose table is one response of several MiB: gRPC's defaults (8 KiB of metadata, 4 MiB
+  // messages) would cut both, so the limits are lifted as the P4Runtime spec advises.
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(-1);
+  args.SetMaxSendMessageSize(-1);
+  args.SetInt(GRPC_ARG_MAX_METADATA_SIZE, 64 << 20);
+  channel_ = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
   if (!channel_->WaitForConnected(deadline_in(timeout)))
     throw P4RuntimeError(fmt::format("P4Runtime {}: no server answered within {} ms", address, timeout.count()),
                          static_cast<int>(grpc::StatusCode::UNAVAILABLE));
@@ -86,11 +93,15 @@ Client::Client(const std::string& address, std::uint64_t device_id, ElectionId e
   const auto& a = response.arbitration();
   if (a.status().code() != 0) {
     stream_context_->TryCancel();
+    stream_->Finish();
+    stream_.reset();
+    // Not an error of the request: the role is taken. PERMISSION_DENIED is what a write of a
+    // non-primary gets, so callers see one code for "not primary".
     throw P4RuntimeError(
-        fmt::format("P4Runtime {}: not primary for device {} with election id {}:{}: the primary holds {}:{} ({})",
+        fmt::format("P4Runtime {}: not primary for device {} with election id {}:{}: the primary holds {}:{} ({}: {})",
                     address, device_id, election_id.high, election_id.low, a.election_id().high(),
-                    a.election_id().low(), a.status().message()),
-        a.status().code());
+                    a.election_id().low(), grpc_code_name(a.status().code()), a.status().message()),
+        static_cast<int>(grpc::StatusCode::PERMISSION_DENIED));
   }
 }
 

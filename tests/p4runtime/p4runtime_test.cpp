@@ -13,6 +13,8 @@
 #include "deploy_fakes.h"
 #include "error.h"
 #include "p4_tools.h"
+#include "process_runner.h"
+#include "tcp_probe.h"
 #include "p4runtime_client.h"
 #include "p4runtime_entities.h"
 #include "test_support.h"
@@ -108,6 +110,14 @@ TEST(P4RuntimeEntities, EqualTheCliCommandsRenderWritesFromTheSameRules) {
     EXPECT_EQ(entities.table_entries, cli.entries.size()) << tasks;
     EXPECT_EQ(entities.clone_sessions, cli.mirrors.size()) << tasks;
     EXPECT_GT(entities.table_entries, 2u) << tasks;
+    // Every CLI command is one of those entities, except register_reset: a pipeline push
+    // (SetForwardingPipelineConfig) starts every register at 0, and this PI build refuses
+    // register writes ("Register writes are not supported yet").
+    std::size_t covered = 0;
+    for (const auto& c : cli.commands)
+      if (c.text.rfind("register_reset ", 0) != 0) ++covered;
+    EXPECT_EQ(covered, cli.entries.size() + cli.defaults.size() + cli.mirrors.size()) << tasks;
+    EXPECT_TRUE(cli.registers.empty()) << tasks;
   }
 }
 
@@ -126,25 +136,33 @@ TEST(P4RuntimeEntities, ValuesAreFullWidthBigEndianAndCheckedAgainstTheirWidth) 
   }
 }
 
-// simple_switch_grpc without a program on unused loopback ports, killed at the end.
+// simple_switch_grpc without a program on unused loopback ports, started and stopped through
+// the process runner (its process group goes with it), ready once its gRPC port accepts.
 class GrpcSwitch {
  public:
-  explicit GrpcSwitch(const ScratchDir& work) {
+  explicit GrpcSwitch(const ScratchDir& work) : log_(work / "ssg.log") {
     grpc_port_ = unused_loopback_port();
     const int thrift = unused_loopback_port();
-    const auto pid_file = work / "ssg.pid";
-    run_shell(fmt::format("{{ simple_switch_grpc --no-p4 --thrift-port {} -- --grpc-server-addr 127.0.0.1:{} >{} 2>&1 & echo $! >{}; }}",
-                          thrift, grpc_port_, shell_quote((work / "ssg.log").string()), shell_quote(pid_file.string())));
-    pid_ = std::stoi(slurp(pid_file));
+    sw_ = runner_.start_background({"/bin/sh", "-c",
+                                    fmt::format("exec simple_switch_grpc --no-p4 --thrift-port {} -- --grpc-server-addr "
+                                                "127.0.0.1:{}",
+                                                thrift, grpc_port_)},
+                                   log_);
+    ready_ = wait_for_tcp({"127.0.0.1", static_cast<std::uint16_t>(grpc_port_)}, std::chrono::seconds(60),
+                          [&] { return runner_.has_exited(sw_); }, &problem_);
   }
-  ~GrpcSwitch() {
-    if (pid_ > 0) ::kill(pid_, SIGKILL);
-  }
+  ~GrpcSwitch() { runner_.stop_background(sw_); }
+  bool ready() const { return ready_; }
+  std::string problem() const { return problem_ + "\n" + slurp(log_); }
   std::string address() const { return fmt::format("127.0.0.1:{}", grpc_port_); }
 
  private:
+  std::filesystem::path log_;
+  SystemProcessRunner runner_;
+  BackgroundProcess sw_;
   int grpc_port_ = 0;
-  int pid_ = 0;
+  bool ready_ = false;
+  std::string problem_;
 };
 
 TEST(LiveP4Runtime, PipelineEntriesReadBackRefusedUpdateAndArbitration) {
@@ -155,6 +173,7 @@ TEST(LiveP4Runtime, PipelineEntriesReadBackRefusedUpdateAndArbitration) {
   const auto r = render_and_compile(work, "examples/tasks-robot.json", problem);
   ASSERT_TRUE(r) << problem;
   GrpcSwitch sw(work);
+  ASSERT_TRUE(sw.ready()) << "simple_switch_grpc did not open its gRPC port: " << sw.problem();
 
   Client primary(sw.address(), 0, {0, 10}, std::chrono::seconds(20));
   EXPECT_EQ(primary.api_version().substr(0, 2), "1.");
@@ -212,6 +231,23 @@ TEST(LiveP4Runtime, PipelineEntriesReadBackRefusedUpdateAndArbitration) {
     FAIL() << "a lower election id became primary";
   } catch (const p4rt::P4RuntimeError& e) {
     EXPECT_NE(std::string(e.what()).find("the primary holds 0:10"), std::string::npos) << e.what();
+    EXPECT_EQ(e.code(), static_cast<int>(grpc::StatusCode::PERMISSION_DENIED));
+  }
+  // The refused controller changed nothing: the primary still writes.
+  p4::v1::Update again = good;
+  again.mutable_entity()->mutable_table_entry()->mutable_match(0)->mutable_exact()->set_value(
+      p4rt::encode_value(202, pose_table.match[0].bitwidth, "se"));
+  EXPECT_NO_THROW(primary.write({again}, p4::v1::WriteRequest::CONTINUE_ON_ERROR));
+
+  // Every update of a batch refused, its errors all reported (the whole loaded program again:
+  // more than gRPC's default 8 KiB of trailing metadata).
+  try {
+    primary.write(entities.updates, p4::v1::WriteRequest::CONTINUE_ON_ERROR);
+    FAIL() << "the program was accepted twice";
+  } catch (const p4rt::P4RuntimeError& e) {
+    std::size_t inserts = 0;
+    for (const auto& u : entities.updates) inserts += u.type() == p4::v1::Update::INSERT;
+    EXPECT_EQ(e.failed_updates().size(), inserts) << e.what();
   }
 }
 
