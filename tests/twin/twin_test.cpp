@@ -118,7 +118,8 @@ TEST(Twin, LoopTimesThroughEveryHopOfAJitterFreeTopology) {
 
 TEST(Twin, RegripTimeDelaysTheStraightToolNotTheCorrection) {
   const Topology t = parse(exact_topology(R"(, "regrip_ms": 40)"));
-  const TwinRun& edge = *run_twin(t, nullptr).find(TwinVariant::edge);
+  const TwinResult result = run_twin(t, nullptr);  // held: find() points into it
+  const TwinRun& edge = *result.find(TwinVariant::edge);
   EXPECT_EQ(edge.events[0].corrected_ns, 750'460u);
   EXPECT_EQ(edge.events[0].straight_ns, 750'460u + 40'000'000u);
   // Crooked feedback keeps coming during the regrip: each gets a clone, only the first is applied.
@@ -253,7 +254,8 @@ TEST(Twin, LossOnTheNetworkStallsTheBaselineNotTheEdge) {
 TEST(Twin, AnEmptyGripIsReportedToTheOperatorAndNeverCorrected) {
   Topology t = parse(exact_topology());
   t.robot_host.events[0].grip = GripPose{GripState::empty, 0, 0};
-  const TwinRun& edge = *run_twin(t, nullptr).find(TwinVariant::edge);
+  const TwinResult result = run_twin(t, nullptr);  // held: find() points into it
+  const TwinRun& edge = *result.find(TwinVariant::edge);
   EXPECT_FALSE(edge.events[0].corrected_ns);
   EXPECT_EQ(edge.events[0].operator_told_ns, 700'000u + 100'240u);
   EXPECT_EQ(edge.corrections_received, 0u);
