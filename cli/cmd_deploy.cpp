@@ -11,6 +11,10 @@
 #include "error.h"
 #include "identifier.h"
 #include "inventory.h"
+#include "p4runtime_options.h"
+#ifdef EDGEP4_HAVE_P4RUNTIME
+#include "p4runtime_deploy.h"
+#endif
 
 namespace edgep4::cli {
 
@@ -34,6 +38,7 @@ struct DeployArgs {
   std::string clang = "clang";
   double ready_timeout_s = 15;
   double connect_timeout_s = 3;
+  P4RuntimeArgs p4runtime;
 };
 
 std::chrono::milliseconds seconds(double s, const std::string& option) {
@@ -75,6 +80,7 @@ void add_deploy(CLI::App& app, Runner& run) {
   cmd->add_option("--connect-timeout", args->connect_timeout_s, "seconds for the reachability check")
       ->check(number_in(0.001, 86400, "0.001 .. 86400"))
       ->capture_default_str();
+  add_p4runtime_options(cmd, args->p4runtime);
   set_example(cmd, "edgep4 deploy --target agilio --dir rendered-robot --rte 10.0.0.12:20206 --dry-run");
 
   cmd->callback([args, &run] {
@@ -106,6 +112,10 @@ void add_deploy(CLI::App& app, Runner& run) {
       DryRunProcessRunner dry(std::cout);
       ProcessRunner& runner = o.dry_run ? static_cast<ProcessRunner&>(dry) : echoing;
 
+      if (!args->p4runtime.address.empty() && o.target != DeployTarget::bmv2)
+        throw InputError("--p4runtime: only for --target bmv2");
+      if (!args->inventory.empty() && !args->p4runtime.address.empty())
+        throw InputError("--p4runtime: not with --inventory (deploy each switch)");
       if (!args->inventory.empty()) {
         const auto switches = load_inventory(args->inventory, o.target);
         const auto outcomes = deploy_inventory(switches, o, runner, std::cout, std::cerr);
@@ -130,6 +140,18 @@ void add_deploy(CLI::App& app, Runner& run) {
         }
         check_deploy_inputs(o);
         deploy_switch(o, runner, std::cout);
+        return 0;
+      }
+      if (auto channel = p4runtime_channel(args->p4runtime, o.target, o.endpoint)) {
+          // --rte is then the Thrift port a simple_switch_grpc started with -i also opens.
+        if (!args->rte.empty()) channel->thrift_port = parse_endpoint(args->rte, kBmv2DefaultThriftPort, "--rte").port;
+        o.p4runtime = channel;
+        o.rendered_dir = args->dir;
+        o.switch_name = args->name.empty() ? o.endpoint.str() : args->name;
+#ifdef EDGEP4_HAVE_P4RUNTIME
+        p4rt::check_p4runtime_deploy_inputs(o);
+        p4rt::deploy_switch_p4runtime(o, runner, std::cout);
+#endif
         return 0;
       }
       const std::uint16_t default_port = o.target == DeployTarget::agilio ? kRteDefaultPort : kBmv2DefaultThriftPort;

@@ -9,6 +9,10 @@
 #include "deploy_state.h"
 #include "error.h"
 #include "task_change.h"
+#include "p4runtime_options.h"
+#ifdef EDGEP4_HAVE_P4RUNTIME
+#include "p4runtime_deploy.h"
+#endif
 
 namespace edgep4::cli {
 
@@ -21,6 +25,7 @@ struct TaskArgs {
   std::string sdk = kDefaultSdk;
   bool dry_run = false;
   std::string name;
+  P4RuntimeArgs p4runtime;
 };
 }  // namespace
 
@@ -35,6 +40,7 @@ void add_task(CLI::App& app, Runner& run) {
   cmd->add_flag("--dry-run", args->dry_run, "print the changes and every command, execute nothing");
   cmd->add_option("--state-dir", args->state_dir, "where deploy recorded the switch (default as for deploy)");
   cmd->add_option("--sdk", args->sdk, "agilio: Netronome SDK directory (rtecli in SDK/p4/bin or SDK/bin)")->capture_default_str();
+  add_p4runtime_options(cmd, args->p4runtime);
   set_example(cmd, "edgep4 task --target agilio --tasks examples/tasks-robot.json --rte 10.0.0.12:20206 --dry-run");
   cmd->callback([args, &run] {
     run = [args]() -> int {
@@ -53,13 +59,24 @@ void add_task(CLI::App& app, Runner& run) {
         o.endpoint =
             parse_endpoint(args->rte.empty() ? fmt::format("127.0.0.1:{}", default_port) : args->rte, default_port, "--rte");
       }
+      if (auto channel = p4runtime_channel(args->p4runtime, o.target, o.endpoint)) {
+        if (!args->rte.empty()) throw InputError("--rte: not with --p4runtime (the switch is named by its P4Runtime address)");
+        o.p4runtime = channel;
+      }
       o.state_root = args->state_dir.empty() ? default_state_root() : std::filesystem::path(args->state_dir);
       o.sdk = args->sdk;
       o.dry_run = args->dry_run;
       SystemProcessRunner system;
       EchoingProcessRunner echoing(system, std::cout);
       DryRunProcessRunner dry(std::cout);
-      run_task(o, o.dry_run ? static_cast<ProcessRunner&>(dry) : echoing, std::cout);
+      ProcessRunner& runner = o.dry_run ? static_cast<ProcessRunner&>(dry) : echoing;
+#ifdef EDGEP4_HAVE_P4RUNTIME
+      if (o.p4runtime) {
+        p4rt::run_task_p4runtime(o, runner, std::cout);
+        return 0;
+      }
+#endif
+      run_task(o, runner, std::cout);
       return 0;
     };
   });

@@ -13,7 +13,7 @@
 #   analyze   telemetry captures to latency and traffic reports                     -> model wire base
 #   evaluate  sweeps of synthetic inputs through the model (evaluate pose)         -> synth model table wire base
 #   twin      the closed loop of both switches, links and hosts (twin)              -> analyze synth model table wire base
-#   p4runtime P4Runtime client (generated stubs), entities from runtime.json        -> base (built only with gRPC)
+#   p4runtime P4Runtime client (generated stubs), entities, deploy/task over it    -> deploy base (only with gRPC)
 #
 # docs/architecture.md draws the same map.
 function(edgep4_stage name)

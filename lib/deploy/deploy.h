@@ -21,6 +21,17 @@ inline constexpr std::uint16_t kBmv2DefaultThriftPort = 9090;
 inline constexpr const char* kDefaultSdk = "/opt/netronome";
 inline constexpr const char* kDefaultPlatform = "lithium";
 
+inline constexpr std::uint16_t kP4RuntimeDefaultPort = 9559;
+
+// bmv2 over P4Runtime (deploy/task --p4runtime; lib/p4runtime): the options' `endpoint` is
+// then the gRPC server, which also names the state slot.
+struct P4RuntimeChannel {
+  std::uint64_t device_id = 0;
+  // HIGH:LOW; unset: the one the state slot recorded, else 0:1.
+  std::optional<std::pair<std::uint64_t, std::uint64_t>> election_id;
+  std::uint16_t thrift_port = kBmv2DefaultThriftPort;  // of a simple_switch_grpc started with -i
+};
+
 struct DeployOptions {
   DeployTarget target = DeployTarget::agilio;
   std::filesystem::path rendered_dir;
@@ -40,6 +51,7 @@ struct DeployOptions {
   // BMv2
   std::vector<std::string> interfaces;   // "0@veth0": start simple_switch with these (ebpf: attach to them)
   std::vector<std::string> p4c_flags;    // appended to p4c-bm2-ss verbatim
+  std::optional<P4RuntimeChannel> p4runtime;
 
   // eBPF: -i PORT@IFACE (interfaces above) are the switch ports; maps and program are pinned
   // under bpf_pin_root/<switch name>/<deployment>.

@@ -33,9 +33,6 @@ Bmv2Tools find_bmv2_tools(const DeployOptions& o, std::ostream& log) {
   return t;
 }
 
-bool is_local(const std::string& host) {
-  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
-}
 
 struct Bmv2Files {
   fs::path root;
@@ -125,7 +122,7 @@ void swap_program(Cli& cli, const std::string& step, const fs::path& json) {
 void check_bmv2_inputs(const DeployOptions& o) {
   const auto rendered = check_rendered_dir(o.rendered_dir, DeployTarget::bmv2);
   parse_cli_program(read_text_file(rendered.file("commands.txt")), rendered.file("commands.txt").string());
-  if (!o.interfaces.empty() && !is_local(o.endpoint.host))
+  if (!o.interfaces.empty() && !is_local_host(o.endpoint.host))
     throw InputError(fmt::format("--interface starts simple_switch on this machine, but --rte {} is not local; drop "
                                  "--interface to reprogram a switch running there",
                                  o.endpoint.str()));
@@ -136,6 +133,47 @@ void check_bmv2_inputs(const DeployOptions& o) {
     std::ostringstream ignored;
     find_bmv2_tools(o, ignored);
   }
+}
+
+bool is_local_host(const std::string& host) {
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
+void compile_bmv2_program(DeployContext& ctx, const std::string& p4c, const fs::path& root) {
+  const Bmv2Files n{root};
+  ProcessRequest build;
+  build.argv = {p4c, "--p4v", "16", "--p4runtime-files", n.p4info().string(), "-o", n.json().string()};
+  build.argv.insert(build.argv.end(), ctx.options.p4c_flags.begin(), ctx.options.p4c_flags.end());
+  build.argv.push_back((n.rendered() / "main.p4").string());
+  build.cwd = n.root;
+  build.timeout = ctx.options.build_timeout;
+  run_step(ctx.runner, "build", std::move(build));
+  if (ctx.runner.executes() && !fs::is_regular_file(n.json()))
+    throw StepFailure("build", fmt::format("p4c-bm2-ss exited 0 but did not write {}", n.json().string()));
+}
+
+BackgroundProcess start_bmv2_process(DeployContext& ctx, const std::vector<std::string>& argv, const Endpoint& listens,
+                                     const std::string& port_kind) {
+  const std::string tool = fs::path(argv.front()).filename().string();
+  auto started = ctx.runner.start_background(argv, ctx.state.dir() / (tool + ".log"));
+  const auto wait_s = std::chrono::duration_cast<std::chrono::seconds>(ctx.options.ready_timeout).count();
+  ctx.act(fmt::format("wait up to {} s for {} {} to accept connections", wait_s, port_kind, listens.str()), [&] {
+    std::string last;
+    if (wait_for_tcp(listens, ctx.options.ready_timeout, [&] { return ctx.runner.has_exited(started); }, &last)) return;
+    std::string log_text;
+    try {
+      log_text = read_text_file(started.log);
+    } catch (const std::exception&) {
+    }
+    const bool exited = ctx.runner.has_exited(started);
+    // Left running, it would hold the interfaces and the port the next attempt needs.
+    if (!exited) ctx.runner.stop_background(started);
+    throw StepFailure("load", fmt::format("{} (pid {}) {} its {} port {} opened ({}); its log {}:\n{}", tool, started.pid,
+                                          exited ? "exited before" : fmt::format("was still not listening {} s after", wait_s),
+                                          port_kind, listens.port, last, started.log.string(),
+                                          log_text.empty() ? "    (empty)" : log_text));
+  });
+  return started;
 }
 
 namespace {
@@ -190,7 +228,11 @@ class Bmv2Deployment : public TargetDeployment {
   }
 
   std::string roll_back(DeployContext& ctx) override {
-    if (started_) {
+    if (start_) {
+      if (!started_)  // it never came up, and start_bmv2_process stopped it
+        return fmt::format("rolled back: the simple_switch this deploy started is not running; nothing listens on {}, "
+                           "as before",
+                           o_.endpoint.str());
       runner_.stop_background(*started_);
       return fmt::format("rolled back: the simple_switch started by this deploy (pid {}) was stopped; nothing "
                          "listens on {}, as before",
@@ -245,18 +287,7 @@ class Bmv2Deployment : public TargetDeployment {
     stage_rendered(ctx, rendered_, next(ctx).rendered());
   }
 
-  void build(DeployContext& ctx) {
-    const Bmv2Files n = next(ctx);
-    ProcessRequest build;
-    build.argv = {tools_.p4c, "--p4v", "16", "--p4runtime-files", n.p4info().string(), "-o", n.json().string()};
-    build.argv.insert(build.argv.end(), o_.p4c_flags.begin(), o_.p4c_flags.end());
-    build.argv.push_back((n.rendered() / "main.p4").string());
-    build.cwd = n.root;
-    build.timeout = o_.build_timeout;
-    run_step(runner_, "build", std::move(build));
-    if (runner_.executes() && !fs::is_regular_file(n.json()))
-      throw StepFailure("build", fmt::format("p4c-bm2-ss exited 0 but did not write {}", n.json().string()));
-  }
+  void build(DeployContext& ctx) { compile_bmv2_program(ctx, tools_.p4c, next(ctx).root); }
 
   void load(DeployContext& ctx) {
     const Bmv2Files n = next(ctx);
@@ -273,24 +304,8 @@ class Bmv2Deployment : public TargetDeployment {
     // which simple_switch refuses without its target option --enable-swap
     // (CONFIG_SWAP_DISABLED); target options follow "--".
     argv.insert(argv.end(), {"--", "--enable-swap"});
-    started_ = runner_.start_background(argv, ctx.state.dir() / "simple_switch.log");
+    started_ = start_bmv2_process(ctx, argv, o_.endpoint, "Thrift");
     keep_pid_ = started_->pid;
-    const auto wait_s = std::chrono::duration_cast<std::chrono::seconds>(o_.ready_timeout).count();
-    ctx.act(fmt::format("wait up to {} s for Thrift {} to accept connections", wait_s, o_.endpoint.str()), [&] {
-      std::string last;
-      if (wait_for_tcp(o_.endpoint, o_.ready_timeout, [&] { return runner_.has_exited(*started_); }, &last)) return;
-      std::string log_text;
-      try {
-        log_text = read_text_file(started_->log);
-      } catch (const std::exception&) {
-      }
-      const bool exited = runner_.has_exited(*started_);
-      throw StepFailure("load", fmt::format("simple_switch (pid {}) {} its Thrift port {} opened ({}); its log {}:\n{}",
-                                            started_->pid,
-                                            exited ? "exited before" : fmt::format("was still not listening {} s after", wait_s),
-                                            o_.endpoint.port, last, started_->log.string(),
-                                            log_text.empty() ? "    (empty)" : log_text));
-    });
   }
 
   static Bmv2Files next(const DeployContext& ctx) { return Bmv2Files{ctx.state.pending()}; }

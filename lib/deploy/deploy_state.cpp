@@ -37,6 +37,7 @@ nlohmann::json DeploymentRecord::to_json() const {
   if (!build.is_null()) j["build"] = build;
   if (!rte_keys.is_null()) j["rte_keys"] = rte_keys;
   if (!ebpf.is_null()) j["ebpf"] = ebpf;
+  if (!p4runtime.is_null()) j["p4runtime"] = p4runtime;
   return j;
 }
 
@@ -68,6 +69,7 @@ DeploymentRecord DeploymentRecord::from_json(const nlohmann::json& j, const std:
   if (r.has("build")) d.build = r.at("build").raw();
   if (r.has("rte_keys")) d.rte_keys = r.at("rte_keys").raw();
   if (r.has("ebpf")) d.ebpf = r.at("ebpf").raw();
+  if (r.has("p4runtime")) d.p4runtime = r.at("p4runtime").raw();
   return d;
 }
 

@@ -38,6 +38,8 @@ struct DeploymentRecord {
   nlohmann::json rte_keys;
   // ebpf: {"pin_dir", "program_id", "interfaces": [{"port", "name", "ifindex", "created_hook"}]}
   nlohmann::json ebpf;
+  // bmv2 deployed over P4Runtime: {"device_id", "election_id": "HIGH:LOW"}; null: over Thrift.
+  nlohmann::json p4runtime;
   nlohmann::json to_json() const;
   static DeploymentRecord from_json(const nlohmann::json& j, const std::string& origin);
   // The record of `rendered` deployed now to `endpoint` (the target-specific fields stay empty).

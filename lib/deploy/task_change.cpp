@@ -38,7 +38,9 @@ std::string first_difference(const std::string& a, const std::string& b) {
   }
 }
 
-RenderedProgram render_for(const TaskOptions& o) {
+}  // namespace
+
+RenderedProgram render_task_program(const TaskOptions& o) {
   RenderRequest req;
   req.tasks_file = o.tasks_file;
   req.target = o.target == DeployTarget::agilio ? RenderTarget::agilio
@@ -47,11 +49,14 @@ RenderedProgram render_for(const TaskOptions& o) {
   return render_program(req);
 }
 
+namespace {
 const std::string& file_of(const RenderedProgram& p, const std::string& name) {
   auto it = p.files.find(name);
   if (it == p.files.end()) throw RuntimeError(fmt::format("internal: render produced no {}", name));
   return it->second;
 }
+
+}  // namespace
 
 // The data-plane program must be the one running: otherwise rules cannot express the change.
 void check_same_program(const TaskOptions& o, const RenderedProgram& next, const fs::path& deployed_rendered) {
@@ -67,6 +72,8 @@ void check_same_program(const TaskOptions& o, const RenderedProgram& next, const
                                    o.tasks_file.string(), name, o.endpoint.str(), first_difference(deployed, wanted)));
   }
 }
+
+namespace {
 
 void write_new_rendered(SwitchState& state, const RenderedProgram& next) {
   copy_tree(state.current_dir(), state.pending());
@@ -86,23 +93,24 @@ DeploymentRecord updated_record(DeploymentRecord record, const TaskOptions& o, c
   return record;
 }
 
+}  // namespace
+
 // Prints the plan's header and one line per change; false when there is nothing to do.
-template <typename Change>
-bool announce_plan(const TaskOptions& o, std::ostream& log, const DeploymentRecord& record, std::string_view target,
-                   std::string_view control_channel, const std::vector<Change>& changes) {
-  log << fmt::format("== task {} on {} switch '{}' ({} {}): {} change{}{}\n", o.tasks_file.string(), target,
+bool announce_task_plan(const TaskOptions& o, std::ostream& log, const DeploymentRecord& record,
+                        std::string_view control_channel, const std::vector<std::string>& changes) {
+  log << fmt::format("== task {} on {} switch '{}' ({} {}): {} change{}{}\n", o.tasks_file.string(), target_name(o.target),
                      record.switch_name, control_channel, o.endpoint.str(), changes.size(), changes.size() == 1 ? "" : "s",
                      o.dry_run ? ", dry run: nothing is executed" : "");
-  for (const auto& c : changes) log << "#   " << c.describe() << "\n";
+  for (const auto& c : changes) log << "#   " << c << "\n";
   if (changes.empty()) log << "ok: the switch already runs this configuration\n";
   return !changes.empty();
 }
 
 // After the changes verified: record the new configuration as the deployed one (or, in a
 // dry run, say that nothing ran). Returns the number of changes.
-std::size_t finish(const TaskOptions& o, ProcessRunner& runner, std::ostream& log, SwitchState& state,
-                   const DeploymentRecord& record, const RenderedProgram& next, std::size_t changes,
-                   std::string_view control_channel) {
+std::size_t finish_task(const TaskOptions& o, ProcessRunner& runner, std::ostream& log, SwitchState& state,
+                        const DeploymentRecord& record, const RenderedProgram& next, std::size_t changes,
+                        std::string_view control_channel) {
   if (runner.executes()) {
     write_new_rendered(state, next);
     state.commit(updated_record(record, o, next));
@@ -112,6 +120,16 @@ std::size_t finish(const TaskOptions& o, ProcessRunner& runner, std::ostream& lo
     log << "-- dry run complete: nothing was executed\n";
   }
   return changes;
+}
+
+namespace {
+
+template <typename Change>
+bool announce_plan(const TaskOptions& o, std::ostream& log, const DeploymentRecord& record,
+                   std::string_view control_channel, const std::vector<Change>& changes) {
+  std::vector<std::string> lines;
+  for (const auto& c : changes) lines.push_back(c.describe());
+  return announce_task_plan(o, log, record, control_channel, lines);
 }
 
 // The rendered user_config.json spells metadata keys our way; the card runs them as its
@@ -155,7 +173,7 @@ std::size_t task_agilio(const TaskOptions& o, ProcessRunner& runner, std::ostrea
     throw InputError(fmt::format("{}: cannot be applied with rule edits on {}: {}. Run edgep4 render and edgep4 deploy "
                                  "instead. Nothing was changed.",
                                  o.tasks_file.string(), o.endpoint.str(), fmt::join(plan.unexpressible, "; ")));
-  if (!announce_plan(o, log, record, "agilio", "RTE", plan.changes)) return 0;
+  if (!announce_plan(o, log, record, "RTE", plan.changes)) return 0;
   const std::string rtecli = resolve_tool("rtecli", sdk_tool_dirs(o.sdk), o.dry_run, log,
                                           "install the Netronome Agilio SDK 6.x or pass --sdk DIR");
   RteClient rte(runner, rtecli, o.endpoint, o.query_timeout);
@@ -201,7 +219,7 @@ std::size_t task_agilio(const TaskOptions& o, ProcessRunner& runner, std::ostrea
     state.discard();
     throw RuntimeError(message);
   }
-  return finish(o, runner, log, state, record, next, plan.changes.size(), "RTE");
+  return finish_task(o, runner, log, state, record, next, plan.changes.size(), "RTE");
 }
 
 std::size_t task_bmv2(const TaskOptions& o, ProcessRunner& runner, std::ostream& log, SwitchState& state,
@@ -210,7 +228,7 @@ std::size_t task_bmv2(const TaskOptions& o, ProcessRunner& runner, std::ostream&
   const auto deployed = parse_cli_program(read_text_file(deployed_file), deployed_file.string());
   const auto wanted = parse_cli_program(file_of(next, "commands.txt"), o.tasks_file.string() + " (rendered commands.txt)");
   const auto plan = plan_cli_changes(deployed, wanted);
-  if (!announce_plan(o, log, record, "bmv2", "Thrift", plan.changes)) return 0;
+  if (!announce_plan(o, log, record, "Thrift", plan.changes)) return 0;
   const std::string cli = resolve_tool("simple_switch_CLI", {}, o.dry_run, log, "install BMv2 or put simple_switch_CLI on PATH");
   auto session = [&](const std::string& step, const std::vector<std::string>& lines) {
     ProcessRequest req;
@@ -344,7 +362,7 @@ std::size_t task_bmv2(const TaskOptions& o, ProcessRunner& runner, std::ostream&
     state.discard();
     throw RuntimeError(failure);
   }
-  return finish(o, runner, log, state, record, next, plan.changes.size(), "Thrift");
+  return finish_task(o, runner, log, state, record, next, plan.changes.size(), "Thrift");
 }
 
 // eBPF: map writes through the pins the deployment recorded.
@@ -359,7 +377,7 @@ std::size_t task_ebpf(const TaskOptions& o, ProcessRunner& runner, std::ostream&
   if (runner.executes()) state.begin();
   auto maps = ebpf::MapSet::open_pinned(pins, maps_file.layouts);
   const auto plan = ebpf::plan_map_changes(maps, maps_file.layouts, maps_file.entries);
-  if (!announce_plan(o, log, record, "ebpf", "pinned maps of", plan)) {
+  if (!announce_plan(o, log, record, "pinned maps of", plan)) {
     state.discard();
     return 0;
   }
@@ -386,29 +404,38 @@ std::size_t task_ebpf(const TaskOptions& o, ProcessRunner& runner, std::ostream&
         problems.empty() ? fmt::format("rolled back: {} changes undone", plan.size())
                          : fmt::format("ROLLBACK INCOMPLETE:\n  {}", fmt::join(problems, "\n  "))));
   }
-  return finish(o, runner, log, state, record, next, plan.size(), "eBPF switch");
+  return finish_task(o, runner, log, state, record, next, plan.size(), "eBPF switch");
 }
 
 }  // namespace
 
-std::size_t run_task(const TaskOptions& o, ProcessRunner& runner, std::ostream& log) {
-  // The tasks file first: a broken one is reported as such whatever the switch holds.
-  const auto next = render_for(o);
-  SwitchState state(o.state_root, o.target, o.endpoint);
-  const auto record = state.current_record();
+DeploymentRecord recorded_deployment(const TaskOptions& o, const SwitchState& state) {
+  auto record = state.current_record();
   if (!record) {
     const std::string state_flag =
         o.state_root == default_state_root() ? "" : fmt::format(" --state-dir {}", o.state_root.string());
+    const std::string channel = o.p4runtime ? "--p4runtime" : "--rte";
     throw InputError(fmt::format(
         "no deployment recorded for the {0} switch at {1} (in {2}): render and deploy a design first, e.g.\n"
         "  edgep4 render --tasks {3} --target {0} -o rendered\n"
-        "  edgep4 deploy --target {0} --dir rendered --rte {1}{4}",
-        target_name(o.target), o.endpoint.str(), state.dir().string(), o.tasks_file.string(), state_flag));
+        "  edgep4 deploy --target {0} --dir rendered {5} {1}{4}",
+        target_name(o.target), o.endpoint.str(), state.dir().string(), o.tasks_file.string(), state_flag, channel));
   }
+  return *record;
+}
+
+std::size_t run_task(const TaskOptions& o, ProcessRunner& runner, std::ostream& log) {
+  // The tasks file first: a broken one is reported as such whatever the switch holds.
+  const auto next = render_task_program(o);
+  SwitchState state(o.state_root, o.target, o.endpoint);
+  const auto record = recorded_deployment(o, state);
+  if (!record.p4runtime.is_null())
+    throw InputError(fmt::format("the {} switch at {} was deployed over P4Runtime: change it with task --p4runtime {}",
+                                 target_name(o.target), o.endpoint.str(), o.endpoint.str()));
   check_same_program(o, next, state.current_dir() / "rendered");
-  if (o.target == DeployTarget::agilio) return task_agilio(o, runner, log, state, *record, next);
-  if (o.target == DeployTarget::ebpf) return task_ebpf(o, runner, log, state, *record, next);
-  return task_bmv2(o, runner, log, state, *record, next);
+  if (o.target == DeployTarget::agilio) return task_agilio(o, runner, log, state, record, next);
+  if (o.target == DeployTarget::ebpf) return task_ebpf(o, runner, log, state, record, next);
+  return task_bmv2(o, runner, log, state, record, next);
 }
 
 }  // namespace edgep4

@@ -1,6 +1,7 @@
 # p4runtime: a P4Runtime client over gRPC (primary arbitration, pipeline config, batched writes
 # with per-update errors, reads) and the entities of a rendered runtime.json named by P4Info
-# ids. The stubs are generated from EDGEP4_P4RUNTIME_PROTO_DIR at build time. Uses base.
+# ids, and deploy/task over P4Runtime (the BMv2 target's transactional control channel). The
+# stubs are generated from EDGEP4_P4RUNTIME_PROTO_DIR at build time. Uses deploy, base.
 set(proto_dir "${EDGEP4_P4RUNTIME_PROTO_DIR}")
 set(gen_dir "${CMAKE_CURRENT_BINARY_DIR}/gen")
 set(protos p4/v1/p4runtime.proto p4/v1/p4data.proto p4/config/v1/p4info.proto p4/config/v1/p4types.proto
@@ -29,4 +30,4 @@ target_include_directories(edgep4_p4runtime_proto SYSTEM PUBLIC "${gen_dir}")
 target_compile_options(edgep4_p4runtime_proto PRIVATE -w)
 target_link_libraries(edgep4_p4runtime_proto PUBLIC PkgConfig::GRPCPP PkgConfig::PROTOBUF)
 
-edgep4_stage(p4runtime USES edgep4_p4runtime_proto edgep4_base)
+edgep4_stage(p4runtime USES edgep4_p4runtime_proto edgep4_deploy edgep4_base)

@@ -12,6 +12,7 @@
 #include "bmv2_cli.h"
 #include "deploy_fakes.h"
 #include "error.h"
+#include "grpc_switch.h"
 #include "p4_tools.h"
 #include "process_runner.h"
 #include "tcp_probe.h"
@@ -135,35 +136,6 @@ TEST(P4RuntimeEntities, ValuesAreFullWidthBigEndianAndCheckedAgainstTheirWidth) 
         << e.what();
   }
 }
-
-// simple_switch_grpc without a program on unused loopback ports, started and stopped through
-// the process runner (its process group goes with it), ready once its gRPC port accepts.
-class GrpcSwitch {
- public:
-  explicit GrpcSwitch(const ScratchDir& work) : log_(work / "ssg.log") {
-    grpc_port_ = unused_loopback_port();
-    const int thrift = unused_loopback_port();
-    sw_ = runner_.start_background({"/bin/sh", "-c",
-                                    fmt::format("exec simple_switch_grpc --no-p4 --thrift-port {} -- --grpc-server-addr "
-                                                "127.0.0.1:{}",
-                                                thrift, grpc_port_)},
-                                   log_);
-    ready_ = wait_for_tcp({"127.0.0.1", static_cast<std::uint16_t>(grpc_port_)}, std::chrono::seconds(60),
-                          [&] { return runner_.has_exited(sw_); }, &problem_);
-  }
-  ~GrpcSwitch() { runner_.stop_background(sw_); }
-  bool ready() const { return ready_; }
-  std::string problem() const { return problem_ + "\n" + slurp(log_); }
-  std::string address() const { return fmt::format("127.0.0.1:{}", grpc_port_); }
-
- private:
-  std::filesystem::path log_;
-  SystemProcessRunner runner_;
-  BackgroundProcess sw_;
-  int grpc_port_ = 0;
-  bool ready_ = false;
-  std::string problem_;
-};
 
 TEST(LiveP4Runtime, PipelineEntriesReadBackRefusedUpdateAndArbitration) {
   EDGEP4_REQUIRE_P4_TOOL(p4c, "p4c-bm2-ss");

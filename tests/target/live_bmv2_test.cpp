@@ -13,7 +13,7 @@
 
 #include "bmv2_cli.h"
 #include "bmv2_files.h"
-#include "frame_compare.h"
+#include "live_traffic.h"
 #include "p4_tools.h"
 #include "pcap_io.h"
 #include "target_workspace.h"
@@ -25,20 +25,6 @@ namespace {
 namespace fs = std::filesystem;
 
 CommandResult sh(const std::string& command) { return run_shell(command); }
-
-std::vector<Frame> frames_of(const fs::path& pcap) {
-  std::vector<Frame> out;
-  PcapReader reader(pcap);
-  CapturedFrame f;
-  while (reader.next(f)) out.emplace_back(f.bytes.begin(), f.bytes.end());
-  return out;
-}
-
-std::string edgep4_cmd(const std::vector<std::string>& args) {
-  std::string line = shell_quote(EDGEP4_BINARY);
-  for (const auto& a : args) line += " " + shell_quote(a);
-  return line;
-}
 
 // The table entries the switch reports now equal those of `commands` (render's commands.txt).
 std::vector<std::string> read_back(const VethNamespace& ns, const fs::path& cli, const fs::path& commands) {
@@ -52,35 +38,6 @@ std::vector<std::string> read_back(const VethNamespace& ns, const fs::path& cli,
     diffs.insert(diffs.end(), d.begin(), d.end());
   }
   return diffs;
-}
-
-// The tasks file with the tremor binding's threshold set to `mm`.
-fs::path with_threshold(const TargetWorkspace& ws, double mm, const std::string& name) {
-  std::string text = slurp(ws.tasks());
-  const std::string key = "\"threshold_mm\": 0.5";
-  const auto at = text.find(key);
-  EXPECT_NE(at, std::string::npos);
-  if (at != std::string::npos) text.replace(at, key.size(), fmt::format("\"threshold_mm\": {}", mm));
-  const fs::path out = ws / name;
-  write_text(out, text);
-  return out;
-}
-
-// Replays `trace` into h0 and compares what leaves on h1 with simulate's port-1 output.
-void expect_traffic_equals_model(const VethNamespace& ns, const TargetWorkspace& ws, const fs::path& tasks,
-                                 const fs::path& trace, const std::string& label) {
-  const fs::path sim = ws / (label + "-sim");
-  const auto s = run_edgep4({"simulate", "--tasks", tasks.string(), "--in", trace.string(), "--out", sim.string()});
-  ASSERT_EQ(s.exit_code, 0) << s.err;
-  const fs::path got = ws / (label + "-h1.pcap");
-  const auto r = sh(ns.in(edgep4_cmd({"replay", "--in", trace.string(), "-i", "h0", "--capture", "h1", "-o", got.string()})));
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  const auto model = frames_of(sim / "port-1.pcap");
-  const auto target = frames_of(got);
-  ASSERT_FALSE(model.empty());
-  DecodeOptions options{{wire::kDefaultUdpPort}, 15};
-  const auto c = compare_port(model, target, options, wire::TelemetryClockKind::bmv2_us);
-  EXPECT_EQ(c.differing, 0u) << label << ": " << c.report;
 }
 
 TEST(LiveBmv2, DeployReplayTaskAndRejectedChangeOnVethPairs) {
@@ -126,25 +83,7 @@ TEST(LiveBmv2, DeployReplayTaskAndRejectedChangeOnVethPairs) {
   EXPECT_EQ(pid_of_switch(), pid) << "task restarted the switch";
   const fs::path line = ws / "line.pcap";
   ASSERT_EQ(run_edgep4({"synth", "operator", "--task", "line", "--seconds", "3", "--seed", "8", "-o", line.string()}).exit_code, 0);
-  {
-    // Shift every position by +100 mm (10 000 units): far from the spiral's last point.
-    auto frames = frames_of(line);
-    PcapReader reader(line);
-    std::vector<std::uint64_t> times;
-    CapturedFrame f;
-    while (reader.next(f)) times.push_back(f.timestamp_ns);
-    PcapWriter w(ws / "line-far.pcap");
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-      DecodedFrame dec;
-      ASSERT_EQ(decode_edgep4_frame(frames[i], DecodeOptions{{wire::kDefaultUdpPort}, 15}, dec), FrameStatus::ok);
-      const std::size_t x = dec.udp.payload_offset + wire::coordinate_field_offset(wire::CoordField::x);
-      const auto v = static_cast<std::uint16_t>((frames[i][x] << 8 | frames[i][x + 1]) + 10000);
-      frames[i][x] = static_cast<std::uint8_t>(v >> 8);
-      frames[i][x + 1] = static_cast<std::uint8_t>(v);
-      w.write(times[i], frames[i]);
-    }
-    w.commit();
-  }
+  shift_x_by_100mm(line, ws / "line-far.pcap");
   expect_traffic_equals_model(ns, ws, tasks2, ws / "line-far.pcap", "after-task");
   const auto rendered2 = ws / "rendered-1.5mm";
   ASSERT_EQ(run_edgep4({"render", "--target", "bmv2", "--tasks", tasks2.string(), "--out", rendered2.string()}).exit_code, 0);
