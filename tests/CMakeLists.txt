@@ -25,12 +25,13 @@ target_compile_definitions(edgep4_tests PRIVATE
   EDGEP4_BINARY="$<TARGET_FILE:edgep4>"
   EDGEP4_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(edgep4_tests edgep4)
-# The live BMv2 test runs alone: simple_switch keeps a 1 kHz stream only while it gets the
+# The live BMv2 tests (Thrift and P4Runtime) that replay traffic run alone: simple_switch keeps a 1 kHz stream only while it gets the
 # CPU it needs, and on two cores a second test job beside it starves its receive thread
 # (it then loses runs of input frames and the tremor state leaves the model's).
-gtest_discover_tests(edgep4_tests TEST_FILTER "-LiveBmv2.*:Readme.*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(edgep4_tests TEST_FILTER "-LiveBmv2.*:Readme.*:LiveP4RuntimeDeploy.DeployReplay*" DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300)
 # The README test runs the whole walkthrough (BMv2 and eBPF switches included): about 40 s in
 # the Release build, several minutes under the sanitizers.
 gtest_discover_tests(edgep4_tests TEST_FILTER "Readme.*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
-gtest_discover_tests(edgep4_tests TEST_FILTER "LiveBmv2.*" DISCOVERY_TIMEOUT 60
+gtest_discover_tests(edgep4_tests TEST_FILTER "LiveBmv2.*:LiveP4RuntimeDeploy.DeployReplay*" DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

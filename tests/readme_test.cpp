@@ -91,6 +91,14 @@ TEST(Readme, EveryCommandRunsAsWrittenAndItsSampleOutputIsReal) {
     if (const auto t = find_p4_tool(tool); !t.path) bmv2_runs = false, bmv2_why = t.problem;
   if (bmv2_runs && ::geteuid() != 0) bmv2_runs = false, bmv2_why = "not root";
   if (!bmv2_runs && p4_tools_expected()) ADD_FAILURE() << "README's BMv2 section cannot run: " << bmv2_why;
+  // ```sh p4runtime blocks run simple_switch_grpc the same way, and need edgep4's P4Runtime client.
+  bool p4runtime_runs = bmv2_runs;
+  std::string p4runtime_why = bmv2_why;
+  if (const auto t = find_p4_tool("simple_switch_grpc"); p4runtime_runs && !t.path)
+    p4runtime_runs = false, p4runtime_why = t.problem;
+  if (p4runtime_runs && run_edgep4({"deploy", "--help"}).out.find("--p4runtime") == std::string::npos)
+    p4runtime_runs = false, p4runtime_why = "edgep4 was built without the P4Runtime client";
+  if (!p4runtime_runs && p4_tools_expected()) ADD_FAILURE() << "README's P4Runtime section cannot run: " << p4runtime_why;
   // ```sh ebpf blocks load the eBPF program into this kernel: they need root and clang.
   const std::string ebpf_why = ebpf_unavailable_reason();
   std::string last_command;
@@ -103,12 +111,17 @@ TEST(Readme, EveryCommandRunsAsWrittenAndItsSampleOutputIsReal) {
       skipping = true;
       continue;
     }
+    if (block.lang == "sh p4runtime" && !p4runtime_runs) {
+      std::cout << "README P4Runtime block skipped: " << p4runtime_why << "\n";
+      skipping = true;
+      continue;
+    }
     if (block.lang == "sh ebpf" && !ebpf_why.empty()) {
       std::cout << "README eBPF block skipped: " << ebpf_why << "\n";
       skipping = true;
       continue;
     }
-    if (block.lang == "sh" || block.lang == "sh bmv2" || block.lang == "sh ebpf") {
+    if (block.lang == "sh" || block.lang == "sh bmv2" || block.lang == "sh p4runtime" || block.lang == "sh ebpf") {
       skipping = false;
       for (const auto& command : block.lines) {
         if (command.empty() || command.rfind("scripts/", 0) == 0) continue;  // the set-up itself: CI runs it
