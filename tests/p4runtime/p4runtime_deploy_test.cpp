@@ -1,6 +1,6 @@
 // deploy and task over P4Runtime (--p4runtime) against a live simple_switch_grpc: on veth pairs
 // in a network namespace, replayed traffic equals `simulate` before and after a threshold
-// change by task; through a proxy that makes the switch reject one rule, a failed task and a
+// change by task, and after the robot side's program replaces the pipeline (its clones); through a proxy that makes the switch reject one rule, a failed task and a
 // failed deploy leave the previous entries, checked by a P4Runtime Read of our own; the
 // election id is the state slot's, and a controller holding a higher one stops us before
 // anything changes.
@@ -114,6 +114,23 @@ TEST(LiveP4RuntimeDeploy, DeployReplayAndTaskOnVethPairs) {
   ASSERT_EQ(run_edgep4({"synth", "operator", "--task", "line", "--seconds", "3", "--seed", "8", "-o", line.string()}).exit_code, 0);
   shift_x_by_100mm(line, ws / "line-far.pcap");
   expect_traffic_equals_model(ns, ws, tasks2, ws / "line-far.pcap", "after-task");
+
+  // The robot side on the same running switch: its pipeline replaced over P4Runtime, the
+  // clone session written as a PacketReplicationEngineEntry; a tilted grip sent in on port 1
+  // comes back on port 1 as exactly the corrections `simulate` sends.
+  TargetWorkspace robot("examples/tasks-robot.json");
+  const auto rendered_robot = render(robot.tasks(), robot / "rendered");
+  const auto r = run_shell(ns.in(edgep4_cmd({"deploy", "--target", "bmv2", "--dir", rendered_robot.string(),
+                                             "--p4runtime", "127.0.0.1:9559", "--state-dir", state.string()})));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("1 clone session"), std::string::npos) << r.out;
+  EXPECT_EQ(pid_of_switch(), pid) << "deploy restarted a running switch";
+  const fs::path grip = robot / "grip.pcap";
+  ASSERT_EQ(run_edgep4({"synth", "grip", "--case", "tilted", "--angle", "30", "--seconds", "2", "--rate", "250", "--tid",
+                        "2", "--seed", "5", "-o", grip.string()})
+                .exit_code,
+            0);
+  expect_traffic_equals_model(ns, robot, robot.tasks(), grip, "corrections", "h1", "h1", 1);
 }
 
 TEST(LiveP4RuntimeDeploy, RejectedRulesLeaveThePreviousEntriesAndTheElectionIdIsKept) {

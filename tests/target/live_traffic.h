@@ -49,18 +49,20 @@ inline std::filesystem::path with_threshold(const TargetWorkspace& ws, double mm
   return out;
 }
 
-// Replays `trace` into h0 and compares what leaves on h1 with simulate's port-1 output.
+// Replays `trace` into `send` (h0: the switch's port 0) and compares what arrives on `capture`
+// with simulate's output on switch port `port` (h1 is port 1's far end).
 inline void expect_traffic_equals_model(const VethNamespace& ns, const TargetWorkspace& ws,
                                         const std::filesystem::path& tasks, const std::filesystem::path& trace,
-                                        const std::string& label) {
+                                        const std::string& label, const std::string& send = "h0",
+                                        const std::string& capture = "h1", int port = 1) {
   const std::filesystem::path sim = ws / (label + "-sim");
   const auto s = run_edgep4({"simulate", "--tasks", tasks.string(), "--in", trace.string(), "--out", sim.string()});
   ASSERT_EQ(s.exit_code, 0) << s.err;
   const std::filesystem::path got = ws / (label + "-h1.pcap");
   const auto r =
-      run_shell(ns.in(edgep4_cmd({"replay", "--in", trace.string(), "-i", "h0", "--capture", "h1", "-o", got.string()})));
+      run_shell(ns.in(edgep4_cmd({"replay", "--in", trace.string(), "-i", send, "--capture", capture, "-o", got.string()})));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  const auto model = frames_of(sim / "port-1.pcap");
+  const auto model = frames_of(sim / fmt::format("port-{}.pcap", port));
   const auto target = frames_of(got);
   ASSERT_FALSE(model.empty());
   DecodeOptions options{{wire::kDefaultUdpPort}, 15};
