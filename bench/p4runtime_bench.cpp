@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <unistd.h>
 
@@ -37,15 +38,12 @@ ProcessResult run(SystemProcessRunner& runner, std::vector<std::string> argv, st
   if (!input.empty()) r.stdin_data = std::move(input);
   r.timeout = std::chrono::minutes(30);
   auto result = runner.run(r);
-  if (!result.ok()) {
-    std::fprintf(stderr, "%s failed: %s\n", r.argv[0].c_str(), result.err.c_str());
-    std::exit(1);
-  }
+  if (!result.ok()) throw std::runtime_error(r.argv[0] + " failed: " + result.err);
   return result;
 }
 
-std::uint16_t free_port() {
-  for (std::uint16_t p = 40000 + static_cast<std::uint16_t>(::getpid() % 10000);; ++p)
+std::uint16_t free_port(std::uint16_t from) {
+  for (std::uint16_t p = from;; ++p)
     if (tcp_connect_error({"127.0.0.1", p}, std::chrono::milliseconds(200))) return p;
 }
 }  // namespace
@@ -63,16 +61,24 @@ int main() {
   request.target = RenderTarget::bmv2;
   const auto program = render_program(request);
   for (const auto& [name, text] : program.files) write_output_file(work / name, text, name);
-  run(runner, {"p4c-bm2-ss", "--p4v", "16", "--p4runtime-files", (work / "main.p4info.txt").string(), "-o",
-               (work / "main.json").string(), (work / "main.p4").string()});
+  try {
+    run(runner, {"p4c-bm2-ss", "--p4v", "16", "--p4runtime-files", (work / "main.p4info.txt").string(), "-o",
+                 (work / "main.json").string(), (work / "main.p4").string()});
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "p4runtime_bench: %s\n", e.what());
+    fs::remove_all(work);
+    return 1;
+  }
 
-  const std::uint16_t grpc_port = free_port(), thrift_port = static_cast<std::uint16_t>(grpc_port + 1);
+  const std::uint16_t grpc_port = free_port(static_cast<std::uint16_t>(40000 + ::getpid() % 10000));
+  const std::uint16_t thrift_port = free_port(static_cast<std::uint16_t>(grpc_port + 1));
   const std::string address = "127.0.0.1:" + std::to_string(grpc_port);
   const auto sw = runner.start_background({"simple_switch_grpc", "--no-p4", "--thrift-port", std::to_string(thrift_port),
                                            "--", "--grpc-server-addr", address},
                                           work / "ssg.log");
   if (!wait_for_tcp({"127.0.0.1", grpc_port}, std::chrono::seconds(60), [&] { return runner.has_exited(sw); })) {
     std::fprintf(stderr, "simple_switch_grpc did not start (log %s)\n", (work / "ssg.log").c_str());
+    runner.stop_background(sw);
     return 1;
   }
   int status = 0;

@@ -53,7 +53,8 @@ void add_deploy(CLI::App& app, Runner& run) {
   cmd->add_option("--target", args->target, "agilio, bmv2 or ebpf")->required()->check(CLI::IsMember({"agilio", "bmv2", "ebpf"}));
   auto* dir = cmd->add_option("--dir", args->dir, "rendered directory (edgep4 render -o); this or --inventory");
   auto* rte = cmd->add_option("--rte", args->rte,
-                              "agilio: RTE HOST:PORT (default 127.0.0.1:20206); bmv2: Thrift HOST:PORT (default 127.0.0.1:9090)");
+                              "agilio: RTE HOST:PORT (default 127.0.0.1:20206); bmv2: Thrift HOST:PORT (default 127.0.0.1:9090; with "
+                              "--p4runtime and -i: the Thrift port the started switch opens)");
   auto* inv = cmd->add_option("--inventory", args->inventory, "JSON file: switches [{name, target, rte, dir}], deployed in order");
   dir->excludes(inv);
   rte->excludes(inv);
@@ -112,10 +113,9 @@ void add_deploy(CLI::App& app, Runner& run) {
       DryRunProcessRunner dry(std::cout);
       ProcessRunner& runner = o.dry_run ? static_cast<ProcessRunner&>(dry) : echoing;
 
-      if (!args->p4runtime.address.empty() && o.target != DeployTarget::bmv2)
-        throw InputError("--p4runtime: only for --target bmv2");
-      if (!args->inventory.empty() && !args->p4runtime.address.empty())
-        throw InputError("--p4runtime: not with --inventory (deploy each switch)");
+      Endpoint p4runtime_endpoint;
+      auto channel = p4runtime_channel(args->p4runtime, o.target, p4runtime_endpoint);
+      if (channel && !args->inventory.empty()) throw InputError("--p4runtime: not with --inventory (deploy each switch)");
       if (!args->inventory.empty()) {
         const auto switches = load_inventory(args->inventory, o.target);
         const auto outcomes = deploy_inventory(switches, o, runner, std::cout, std::cerr);
@@ -142,9 +142,14 @@ void add_deploy(CLI::App& app, Runner& run) {
         deploy_switch(o, runner, std::cout);
         return 0;
       }
-      if (auto channel = p4runtime_channel(args->p4runtime, o.target, o.endpoint)) {
-          // --rte is then the Thrift port a simple_switch_grpc started with -i also opens.
-        if (!args->rte.empty()) channel->thrift_port = parse_endpoint(args->rte, kBmv2DefaultThriftPort, "--rte").port;
+      if (channel) {
+        o.endpoint = p4runtime_endpoint;
+        // --rte is then the Thrift port a simple_switch_grpc started with -i also opens.
+        if (!args->rte.empty()) {
+          if (args->interfaces.empty())
+            throw InputError("--rte with --p4runtime: only sets the Thrift port of a simple_switch_grpc started with -i");
+          channel->thrift_port = parse_endpoint(args->rte, kBmv2DefaultThriftPort, "--rte").port;
+        }
         o.p4runtime = channel;
         o.rendered_dir = args->dir;
         o.switch_name = args->name.empty() ? o.endpoint.str() : args->name;

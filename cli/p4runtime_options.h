@@ -14,12 +14,15 @@ struct P4RuntimeArgs {
   std::string address;
   std::uint64_t device_id = 0;
   std::string election_id;
+  CLI::Option* device_option = nullptr;
+  CLI::Option* election_option = nullptr;
 };
 
 void add_p4runtime_options(CLI::App* cmd, P4RuntimeArgs& args);
 
-// nullopt without --p4runtime. Otherwise the channel, with `endpoint` set to the gRPC server;
-// InputError for another target, or when this edgep4 was built without the P4Runtime client.
+// nullopt without --p4runtime (InputError if --device-id or --election-id is given without it).
+// Otherwise the channel, with `endpoint` set to the gRPC server; InputError for another target,
+// or when this edgep4 was built without the P4Runtime client.
 std::optional<P4RuntimeChannel> p4runtime_channel(const P4RuntimeArgs& args, DeployTarget target, Endpoint& endpoint);
 
 }  // namespace edgep4::cli

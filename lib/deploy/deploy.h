@@ -26,7 +26,7 @@ inline constexpr std::uint16_t kP4RuntimeDefaultPort = 9559;
 // bmv2 over P4Runtime (deploy/task --p4runtime; lib/p4runtime): the options' `endpoint` is
 // then the gRPC server, which also names the state slot.
 struct P4RuntimeChannel {
-  std::uint64_t device_id = 0;
+  std::optional<std::uint64_t> device_id;  // unset: the one the state slot recorded, else 0
   // HIGH:LOW; unset: the one the state slot recorded, else 0:1.
   std::optional<std::pair<std::uint64_t, std::uint64_t>> election_id;
   std::uint16_t thrift_port = kBmv2DefaultThriftPort;  // of a simple_switch_grpc started with -i

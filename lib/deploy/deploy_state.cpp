@@ -142,6 +142,9 @@ void SwitchState::commit(const DeploymentRecord& record) {
 }
 
 void SwitchState::discard() {
+  // Only the holder of the lock owns pending/: a run refused the lock must not remove the
+  // attempt of the run that holds it.
+  if (lock_fd_ < 0) return;
   std::error_code ec;
   fs::remove_all(pending(), ec);
 }

@@ -118,13 +118,25 @@ std::vector<std::string> differences(const std::vector<p4::v1::Entity>& expected
 
 std::string atomicity_name(p4::v1::WriteRequest::Atomicity mode) { return p4::v1::WriteRequest::Atomicity_Name(mode); }
 
+namespace {
+// "This mode is not offered": UNIMPLEMENTED (P4Runtime 1.3, 12.2), or INVALID_ARGUMENT naming
+// the atomicity (what some servers answer instead), for the request as a whole, not for an update.
+bool mode_refused(const P4RuntimeError& e) {
+  if (!e.failed_updates().empty()) return false;
+  if (e.code() == static_cast<int>(grpc::StatusCode::UNIMPLEMENTED)) return true;
+  std::string what = e.what();
+  std::transform(what.begin(), what.end(), what.begin(), [](unsigned char c) { return std::tolower(c); });
+  return e.code() == static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT) && what.find("atomic") != std::string::npos;
+}
+}  // namespace
+
 void BatchWriter::write(const std::vector<p4::v1::Update>& batch) {
   for (;;) {
     try {
       client_.write(batch, mode_);
       return;
     } catch (const P4RuntimeError& e) {
-      if (e.code() != static_cast<int>(grpc::StatusCode::UNIMPLEMENTED) || !atomic()) throw;
+      if (!atomic() || !mode_refused(e)) throw;
       mode_ = mode_ == p4::v1::WriteRequest::DATAPLANE_ATOMIC ? p4::v1::WriteRequest::ROLLBACK_ON_ERROR
                                                               : p4::v1::WriteRequest::CONTINUE_ON_ERROR;
     }
@@ -132,6 +144,24 @@ void BatchWriter::write(const std::vector<p4::v1::Update>& batch) {
 }
 
 void BatchWriter::apply(const ChangePlan& plan) {
+  // Where the switch offers atomic batches the whole plan is one (no moment without the old
+  // entry and without the new one); a target that refuses the mode changed nothing.
+  std::vector<p4::v1::Update> all;
+  for (const auto* batch : {&plan.deletes, &plan.modifies, &plan.inserts})
+    for (const auto& c : *batch) all.push_back(c.update);
+  while (atomic() && !all.empty()) {
+    try {
+      client_.write(all, mode_);
+      return;
+    } catch (const P4RuntimeError& e) {
+      if (!mode_refused(e)) throw;
+      mode_ = mode_ == p4::v1::WriteRequest::DATAPLANE_ATOMIC ? p4::v1::WriteRequest::ROLLBACK_ON_ERROR
+                                                              : p4::v1::WriteRequest::CONTINUE_ON_ERROR;
+    }
+  }
+  // CONTINUE_ON_ERROR applies a batch's updates in any order: the deletes go first, in a batch
+  // of their own, so a table filled to its size (a pose table replaced by another) has room
+  // for the inserts, which come last.
   for (const auto* batch : {&plan.deletes, &plan.modifies, &plan.inserts}) {
     std::vector<p4::v1::Update> updates;
     for (const auto& c : *batch) updates.push_back(c.update);

@@ -23,8 +23,8 @@ struct EntityChange {
   std::string description;  // "modify ingress.tid_table [hdr.edgep4.tid=2] -> ...", for the plan's narration
 };
 
-// Three batches, sent in this order: P4Runtime lets a target apply the updates of one batch in
-// any order, so a DELETE and the INSERT that reuses its match key must not share one.
+// Sent as one batch where the switch offers an atomic mode, else as three in this order (see
+// BatchWriter::apply).
 struct ChangePlan {
   std::vector<EntityChange> deletes, modifies, inserts;
   std::size_t size() const { return deletes.size() + modifies.size() + inserts.size(); }
@@ -49,13 +49,15 @@ std::vector<std::string> differences(const std::vector<p4::v1::Entity>& expected
 
 // Writes batches in the strongest mode the target accepts: DATAPLANE_ATOMIC, else
 // ROLLBACK_ON_ERROR, else CONTINUE_ON_ERROR. A target that does not offer a mode answers
-// UNIMPLEMENTED before it changes anything (P4Runtime 1.3, 12.2), so the next weaker mode is
-// tried with the same batch and remembered for the next batches.
+// UNIMPLEMENTED before it changes anything (P4Runtime 1.3, 12.2; some servers say
+// INVALID_ARGUMENT naming the atomicity), so the next weaker mode is tried with the same batch
+// and remembered for the next batches.
 class BatchWriter {
  public:
   explicit BatchWriter(Client& client) : client_(client) {}
   void write(const std::vector<p4::v1::Update>& batch);  // P4RuntimeError as Client::write
-  // The plan's three batches; stops at the first that fails.
+  // The plan as one atomic batch, or (CONTINUE_ON_ERROR) as its three batches, stopping at the
+  // first that fails.
   void apply(const ChangePlan& plan);
   p4::v1::WriteRequest::Atomicity mode() const { return mode_; }
   bool atomic() const { return mode_ != p4::v1::WriteRequest::CONTINUE_ON_ERROR; }

@@ -47,9 +47,17 @@ std::vector<UpdateError> failed_updates_of(const grpc::Status& status) {
 
 }  // namespace
 
-Client::Client(const std::string& address, std::uint64_t device_id, ElectionId election_id,
-               std::chrono::milliseconds timeout)
-    : address_(address), device_id_(device_id), election_id_(election_id) {
+Client::Client(const std::string& address, std::uint64_t device_id, NoArbitration, std::chrono::milliseconds timeout)
+    : address_(address), device_id_(device_id), election_id_{0, 0} {
+  connect(timeout);
+}
+
+std::unique_ptr<Client> Client::reader(const std::string& address, std::uint64_t device_id,
+                                       std::chrono::milliseconds timeout) {
+  return std::unique_ptr<Client>(new Client(address, device_id, NoArbitration{}, timeout));
+}
+
+void Client::connect(std::chrono::milliseconds timeout) {
   // A failed batch reports one p4.v1.Error per update in the trailing metadata, and a Read of a
   // full pose table is one response of several MiB: gRPC's defaults (8 KiB of metadata, 4 MiB
   // messages) would cut both, so the limits are lifted as the P4Runtime spec advises.
@@ -57,11 +65,17 @@ Client::Client(const std::string& address, std::uint64_t device_id, ElectionId e
   args.SetMaxReceiveMessageSize(-1);
   args.SetMaxSendMessageSize(-1);
   args.SetInt(GRPC_ARG_MAX_METADATA_SIZE, 64 << 20);
-  channel_ = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  channel_ = grpc::CreateCustomChannel(address_, grpc::InsecureChannelCredentials(), args);
   if (!channel_->WaitForConnected(deadline_in(timeout)))
-    throw P4RuntimeError(fmt::format("P4Runtime {}: no server answered within {} ms", address, timeout.count()),
+    throw P4RuntimeError(fmt::format("P4Runtime {}: no server answered within {} ms", address_, timeout.count()),
                          static_cast<int>(grpc::StatusCode::UNAVAILABLE));
   stub_ = p4::v1::P4Runtime::NewStub(channel_);
+}
+
+Client::Client(const std::string& address, std::uint64_t device_id, ElectionId election_id,
+               std::chrono::milliseconds timeout)
+    : address_(address), device_id_(device_id), election_id_(election_id) {
+  connect(timeout);
   stream_context_ = std::make_unique<grpc::ClientContext>();
   stream_ = stub_->StreamChannel(stream_context_.get());
   p4::v1::StreamMessageRequest request;
@@ -124,16 +138,30 @@ std::string Client::api_version() {
 }
 
 void Client::set_pipeline(const p4::config::v1::P4Info& p4info, const std::string& device_config) {
+  push_pipeline(p4info, device_config, p4::v1::SetForwardingPipelineConfigRequest::VERIFY_AND_COMMIT);
+}
+
+void Client::verify_pipeline(const p4::config::v1::P4Info& p4info, const std::string& device_config) {
+  push_pipeline(p4info, device_config, p4::v1::SetForwardingPipelineConfigRequest::VERIFY);
+}
+
+void Client::push_pipeline(const p4::config::v1::P4Info& p4info, const std::string& device_config,
+                           p4::v1::SetForwardingPipelineConfigRequest::Action action) {
   grpc::ClientContext context;
   context.set_deadline(deadline_in(std::chrono::seconds(60)));
   p4::v1::SetForwardingPipelineConfigRequest request;
   stamp(request, device_id_, election_id_);
-  request.set_action(p4::v1::SetForwardingPipelineConfigRequest::VERIFY_AND_COMMIT);
+  request.set_action(action);
   *request.mutable_config()->mutable_p4info() = p4info;
   request.mutable_config()->set_p4_device_config(device_config);
   p4::v1::SetForwardingPipelineConfigResponse response;
   const grpc::Status s = stub_->SetForwardingPipelineConfig(&context, request, &response);
-  if (!s.ok()) throw P4RuntimeError(describe_status(address_, "SetForwardingPipelineConfig", s), s.error_code());
+  if (!s.ok())
+    throw P4RuntimeError(describe_status(address_,
+                                         fmt::format("SetForwardingPipelineConfig {}",
+                                                     p4::v1::SetForwardingPipelineConfigRequest::Action_Name(action)),
+                                         s),
+                         s.error_code());
 }
 
 p4::config::v1::P4Info Client::get_p4info() {

@@ -47,6 +47,10 @@ class Client {
   // election id (the switch then names the primary's id).
   Client(const std::string& address, std::uint64_t device_id, ElectionId election_id,
          std::chrono::milliseconds timeout = std::chrono::seconds(10));
+  // A reader: no arbitration (P4Runtime lets any client Read), so it never competes with the
+  // primary; write and set_pipeline are then refused by the switch.
+  static std::unique_ptr<Client> reader(const std::string& address, std::uint64_t device_id,
+                                        std::chrono::milliseconds timeout = std::chrono::seconds(10));
   ~Client();
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
@@ -56,6 +60,8 @@ class Client {
 
   // VERIFY_AND_COMMIT of `p4info` with the target's device config (BMv2: the JSON).
   void set_pipeline(const p4::config::v1::P4Info& p4info, const std::string& device_config);
+  // VERIFY only: the switch checks the config and changes nothing.
+  void verify_pipeline(const p4::config::v1::P4Info& p4info, const std::string& device_config);
   p4::config::v1::P4Info get_p4info();
 
   // One batch. With ROLLBACK_ON_ERROR or DATAPLANE_ATOMIC a target that does not offer the
@@ -64,6 +70,11 @@ class Client {
   std::vector<p4::v1::Entity> read(const std::vector<p4::v1::Entity>& filters);
 
  private:
+  struct NoArbitration {};
+  Client(const std::string& address, std::uint64_t device_id, NoArbitration, std::chrono::milliseconds timeout);
+  void connect(std::chrono::milliseconds timeout);
+  void push_pipeline(const p4::config::v1::P4Info& p4info, const std::string& device_config,
+                     p4::v1::SetForwardingPipelineConfigRequest::Action action);
   std::string address_;
   std::uint64_t device_id_;
   ElectionId election_id_;

@@ -3,6 +3,7 @@
 #include "p4runtime_deploy.h"
 
 #include <fmt/format.h>
+#include <grpcpp/grpcpp.h>
 
 #include <charconv>
 #include <ostream>
@@ -53,6 +54,19 @@ ElectionId election_id_for(const P4RuntimeChannel& channel, const std::optional<
   return {0, 1};
 }
 
+std::uint64_t device_id_for(const P4RuntimeChannel& channel, const std::optional<DeploymentRecord>& record) {
+  if (channel.device_id) return *channel.device_id;
+  if (record && record->p4runtime.is_object() && record->p4runtime.contains("device_id")) {
+    const auto& id = record->p4runtime["device_id"];
+    if (!id.is_number_unsigned())
+      throw InputError(fmt::format("the state slot's p4runtime.device_id = {}: expected an unsigned integer (redeploy, "
+                                   "or give --device-id)",
+                                   id.dump()));
+    return id.get<std::uint64_t>();
+  }
+  return 0;
+}
+
 SlotProgram load_slot_program(const fs::path& root) {
   const fs::path p4info = root / "main.p4info.txt";
   const fs::path runtime = root / "rendered" / "runtime.json";
@@ -95,11 +109,12 @@ class P4RuntimeDeployment : public TargetDeployment {
         rendered_((check_p4runtime_deploy_inputs(o), check_rendered_dir(o.rendered_dir, DeployTarget::bmv2))),
         p4c_(resolve_tool("p4c-bm2-ss", {}, o.dry_run, log, kHint)),
         grpc_switch_(o.interfaces.empty() ? "" : resolve_tool("simple_switch_grpc", {}, o.dry_run, log, kHint)),
-        election_(election_id_for(*o.p4runtime, previous)) {}
+        election_(election_id_for(*o.p4runtime, previous)),
+        device_(device_id_for(*o.p4runtime, previous)) {}
 
   std::string target_name() const override { return "bmv2"; }
   std::string endpoint_label() const override {
-    return fmt::format("P4Runtime {}, device {}, election id {}", o_.endpoint.str(), o_.p4runtime->device_id,
+    return fmt::format("P4Runtime {}, device {}, election id {}", o_.endpoint.str(), device_,
                        format_election_id(election_));
   }
   const RenderedDir& rendered() const override { return rendered_; }
@@ -125,7 +140,11 @@ class P4RuntimeDeployment : public TargetDeployment {
       ctx.dry_note("would read back every entity written (P4Runtime Read) and compare");
       return {};
     }
-    return differences(program_->entities, client_->read(filters_for(program_->entities)), program_->index);
+    try {
+      return differences(program_->entities, client_->read(filters_for(program_->entities)), program_->index);
+    } catch (const P4RuntimeError& e) {
+      throw StepFailure("verify", e.what());
+    }
   }
 
   std::string verified_summary() const override {
@@ -138,7 +157,7 @@ class P4RuntimeDeployment : public TargetDeployment {
 
   void complete_record(DeploymentRecord& record) const override {
     record.bmv2_pid = started_ ? started_->pid : (previous_pid_);
-    record.p4runtime = {{"device_id", o_.p4runtime->device_id}, {"election_id", format_election_id(election_)}};
+    record.p4runtime = {{"device_id", device_}, {"election_id", format_election_id(election_)}};
     if (writer_) record.p4runtime["atomicity"] = atomicity_name(writer_->mode());
   }
 
@@ -160,6 +179,9 @@ class P4RuntimeDeployment : public TargetDeployment {
                          "listens on {}, as before",
                          started_->pid, o_.endpoint.str());
     }
+    if (push_refused_)
+      return fmt::format("the switch was not changed: it refused the pipeline push (this controller is not primary) "
+                         "and runs what it ran before");
     const auto& previous = ctx.previous;
     const fs::path prev = ctx.state.current_dir();
     if (!previous || !previous->p4runtime.is_object() || !fs::is_regular_file(prev / "main.p4info.txt"))
@@ -189,10 +211,10 @@ class P4RuntimeDeployment : public TargetDeployment {
  private:
   void connect(DeployContext& ctx) {
     ctx.act(fmt::format("become the primary controller of device {} on P4Runtime {} (election id {})",
-                        o_.p4runtime->device_id, o_.endpoint.str(), format_election_id(election_)),
+                        device_, o_.endpoint.str(), format_election_id(election_)),
             [&] {
               try {
-                client_ = std::make_unique<Client>(o_.endpoint.str(), o_.p4runtime->device_id, election_,
+                client_ = std::make_unique<Client>(o_.endpoint.str(), device_, election_,
                                                    std::max(o_.connect_timeout, std::chrono::milliseconds(5000)));
               } catch (const P4RuntimeError& e) {
                 throw StepFailure(ctx.dry_run() ? "reach" : current_step_, e.what());
@@ -219,9 +241,10 @@ class P4RuntimeDeployment : public TargetDeployment {
       ctx.log << fmt::format("# a switch already answers on {}: its pipeline is replaced, -i is ignored\n",
                              o_.endpoint.str());
     previous_pid_ = ctx.previous ? ctx.previous->bmv2_pid : 0;
-    // Arbitration before anything changes: another controller holding the switch stops us here.
-    if (listening) connect(ctx);
+    // The slot's lock first (another edgep4 on this switch stops us here), then arbitration
+    // before anything changes: another controller holding the switch stops us there.
     stage_rendered(ctx, rendered_, root_of_pending(ctx) / "rendered");
+    if (listening) connect(ctx);
   }
 
   void build(DeployContext& ctx) {
@@ -229,13 +252,22 @@ class P4RuntimeDeployment : public TargetDeployment {
     compile_bmv2_program(ctx, p4c_, root_of_pending(ctx));
     // The rules against the P4Info just built: a name it lacks is an input error, before the switch changes.
     if (!ctx.dry_run()) program_ = load_slot_program(root_of_pending(ctx));
+    // A running switch checks the new pipeline without changing anything (VERIFY), so a config
+    // it refuses fails here, not after the switch was touched.
+    if (!client_) return;
+    try {
+      client_->verify_pipeline(program_->index.info(), program_->device_config);
+    } catch (const P4RuntimeError& e) {
+      if (e.code() != static_cast<int>(grpc::StatusCode::UNIMPLEMENTED)) throw StepFailure("build", e.what());
+      ctx.log << "# the switch does not offer VERIFY alone; the pipeline is checked when it is pushed\n";
+    }
   }
 
   void load(DeployContext& ctx) {
     current_step_ = "load";
     const fs::path root = root_of_pending(ctx);
     if (start_) {
-      std::vector<std::string> argv = {grpc_switch_, "--device-id", std::to_string(o_.p4runtime->device_id)};
+      std::vector<std::string> argv = {grpc_switch_, "--device-id", std::to_string(device_)};
       for (const auto& i : o_.interfaces) argv.insert(argv.end(), {"-i", i});
       // The program comes over P4Runtime; target options follow "--".
       argv.insert(argv.end(), {"--no-p4", "--thrift-port", std::to_string(o_.p4runtime->thrift_port), "--",
@@ -249,6 +281,9 @@ class P4RuntimeDeployment : public TargetDeployment {
               try {
                 client_->set_pipeline(program_->index.info(), program_->device_config);
               } catch (const P4RuntimeError& e) {
+                // Not primary (another controller took over): the switch refused the push and
+                // still runs what it ran; any other failure of a commit may have changed it.
+                push_refused_ = e.code() == static_cast<int>(grpc::StatusCode::PERMISSION_DENIED);
                 throw StepFailure("load", e.what());
               }
             });
@@ -272,10 +307,12 @@ class P4RuntimeDeployment : public TargetDeployment {
   RenderedDir rendered_;
   std::string p4c_, grpc_switch_;
   ElectionId election_;
+  std::uint64_t device_;
   std::optional<SlotProgram> program_;
   std::unique_ptr<Client> client_;
   std::unique_ptr<BatchWriter> writer_;
   bool start_ = false;
+  bool push_refused_ = false;
   std::optional<BackgroundProcess> started_;
   int previous_pid_ = 0;
   std::string current_step_ = "reach";

@@ -26,8 +26,10 @@ DeployResult deploy_switch_p4runtime(const DeployOptions& options, ProcessRunner
 // As run_task, for options.p4runtime set.
 std::size_t run_task_p4runtime(const TaskOptions& options, ProcessRunner& runner, std::ostream& log);
 
-// The election id asked for, else the one `record` used, else 0:1.
+// The election id asked for, else the one `record` used, else 0:1; the same for the device id
+// (else 0).
 ElectionId election_id_for(const P4RuntimeChannel& channel, const std::optional<DeploymentRecord>& record);
+std::uint64_t device_id_for(const P4RuntimeChannel& channel, const std::optional<DeploymentRecord>& record);
 // "0:1" / "7" -> ElectionId; InputError naming `origin` otherwise (0:0 is not an election id).
 ElectionId parse_election_id(const std::string& text, const std::string& origin);
 std::string format_election_id(const ElectionId& id);

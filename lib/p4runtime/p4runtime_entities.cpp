@@ -238,10 +238,13 @@ std::vector<p4::v1::Entity> read_filters_for(const RuntimeEntities& entities) {
     default_action.mutable_table_entry()->set_is_default_action(true);
     filters.push_back(default_action);
   }
-  for (const std::uint32_t s : sessions) {
-    p4::v1::Entity session;
-    session.mutable_packet_replication_engine_entry()->mutable_clone_session_entry()->set_session_id(s);
-    filters.push_back(session);
+  if (!sessions.empty()) {
+    // Every clone session at once (session id 0 is the wildcard): a read by id fails the whole
+    // Read when that session does not exist (yet, or any more), and this way a session nobody
+    // expected shows up too.
+    p4::v1::Entity all_sessions;
+    all_sessions.mutable_packet_replication_engine_entry()->mutable_clone_session_entry()->set_session_id(0);
+    filters.push_back(all_sessions);
   }
   return filters;
 }

@@ -75,7 +75,7 @@ std::string describe_entity(const p4::v1::Entity& entity, const P4InfoIndex& ind
 
 // The read filters that return everything `entities` writes: the entries of every table it
 // writes entries to, the default action of every table whose default it sets (the others keep
-// the program's), every clone session.
+// the program's), and all clone sessions when it writes any.
 std::vector<p4::v1::Entity> read_filters_for(const RuntimeEntities& entities);
 
 }  // namespace edgep4::p4rt

@@ -32,8 +32,8 @@ std::size_t run_task_p4runtime(const TaskOptions& o, ProcessRunner& runner, std:
   const auto plan = plan_changes(deployed.entities, wanted, deployed.index);
   if (!announce_task_plan(o, log, record, "P4Runtime", plan.descriptions())) return 0;
 
-  const std::uint64_t device = record.p4runtime.value("device_id", std::uint64_t{0});
-  P4RuntimeChannel channel = o.p4runtime.value_or(P4RuntimeChannel{});
+  const P4RuntimeChannel channel = o.p4runtime.value_or(P4RuntimeChannel{});
+  const std::uint64_t device = device_id_for(channel, record);
   const ElectionId election = election_id_for(channel, record);
   const auto filters = filters_for(deployed.entities, wanted);
   log << "-- reach\n";
@@ -61,27 +61,29 @@ std::size_t run_task_p4runtime(const TaskOptions& o, ProcessRunner& runner, std:
                                              "with edgep4 deploy. Nothing was changed.",
                                              (state.current_dir() / "rendered" / "runtime.json").string(),
                                              fmt::join(drift, "\n  ")));
-  } catch (const P4RuntimeError& e) {
-    state.discard();
-    throw StepFailure("reach", std::string(e.what()) + ". Nothing was changed.");
-  } catch (...) {
+  } catch (const StepFailure&) {
     state.discard();
     throw;
+  } catch (const std::exception& e) {
+    state.discard();
+    throw StepFailure("reach", std::string(e.what()) + ". Nothing was changed.");
   }
 
   BatchWriter writer(*client);
   std::string failure;
+  std::string step = "apply";
   try {
     log << "-- apply\n";
     writer.apply(plan);
     log << fmt::format("# {} written ({})\n", count_of(plan.size(), "update"), atomicity_name(writer.mode()));
     log << "-- verify\n";
+    step = "verify";
     const auto diffs = differences(wanted, client->read(filters), deployed.index);
     if (!diffs.empty())
       failure = fmt::format("step 'verify' failed: {} difference{} after the changes:\n  {}", diffs.size(),
                             diffs.size() == 1 ? "" : "s", fmt::join(diffs, "\n  "));
   } catch (const std::exception& e) {
-    failure = fmt::format("step 'apply' failed: {}", e.what());
+    failure = fmt::format("step '{}' failed: {}", step, e.what());
   }
   if (!failure.empty()) {
     log << "-- rollback\n";
@@ -98,6 +100,8 @@ std::size_t run_task_p4runtime(const TaskOptions& o, ProcessRunner& runner, std:
   }
   DeploymentRecord updated = record;
   updated.p4runtime["election_id"] = format_election_id(election);
+  updated.p4runtime["device_id"] = device;
+  updated.p4runtime["atomicity"] = atomicity_name(writer.mode());
   return finish_task(o, runner, log, state, updated, next, plan.size(), "P4Runtime");
 }
 

@@ -34,14 +34,14 @@ fs::path slot_of(const fs::path& state, const std::string& address) {
   return state / "bmv2" / name / "current";
 }
 
-// What the switch holds against what `rendered`'s runtime.json says, by a Read of our own
-// (any election id may read).
+// What the switch holds against what `rendered`'s runtime.json says, by a Read of our own (a
+// reader: no arbitration, so it reads whoever is primary).
 std::vector<std::string> read_back(const std::string& address, const fs::path& slot, const fs::path& rendered) {
   const p4rt::P4InfoIndex index(p4rt::load_p4info_text(slot / "main.p4info.txt"), "main.p4info.txt");
   const auto wanted = p4rt::entities_of(p4rt::entities_from_runtime_json(
       nlohmann::json::parse(slurp(rendered / "runtime.json")), index, (rendered / "runtime.json").string()));
-  p4rt::Client reader(address, 0, {0, 0}, std::chrono::seconds(10));
-  return p4rt::differences(wanted, reader.read(p4rt::filters_for(wanted)), index);
+  const auto reader = p4rt::Client::reader(address, 0, std::chrono::seconds(10));
+  return p4rt::differences(wanted, reader->read(p4rt::filters_for(wanted)), index);
 }
 
 fs::path render(const fs::path& tasks, const fs::path& out) {
@@ -70,6 +70,26 @@ TEST(P4RuntimeDeploy, DryRunNamesEveryStepAndTouchesNothing) {
                                 "--election-id", "0:0", "--dry-run"});
   EXPECT_EQ(zero.exit_code, 2);
   EXPECT_NE(zero.err.find("--election-id = '0:0': the election id must not be 0"), std::string::npos) << zero.err;
+  // Options that would be ignored are refused.
+  const std::vector<std::pair<std::vector<std::string>, std::string>> refused = {
+      {{"deploy", "--target", "bmv2", "--dir", rendered.string(), "--device-id", "3", "--dry-run"},
+       "--device-id: only with --p4runtime"},
+      {{"deploy", "--target", "bmv2", "--dir", rendered.string(), "--election-id", "3", "--dry-run"},
+       "--election-id: only with --p4runtime"},
+      {{"deploy", "--target", "bmv2", "--dir", rendered.string(), "--p4runtime", "127.0.0.1:1", "--rte", "127.0.0.1:9",
+        "--dry-run"},
+       "--rte with --p4runtime: only sets the Thrift port of a simple_switch_grpc started with -i"},
+      {{"deploy", "--target", "ebpf", "--dir", rendered.string(), "--p4runtime", "127.0.0.1:1", "--dry-run"},
+       "--p4runtime: only for --target bmv2"},
+      {{"task", "--target", "bmv2", "--tasks", ws.tasks().string(), "--device-id", "1"},
+       "--device-id: only with --p4runtime"},
+      {{"task", "--target", "bmv2", "--tasks", ws.tasks().string(), "--p4runtime", "127.0.0.1:1", "--rte", "127.0.0.1:9"},
+       "--rte: not with --p4runtime"}};
+  for (const auto& [args, message] : refused) {
+    const auto r2 = run_edgep4(args);
+    EXPECT_EQ(r2.exit_code, 2) << args[0] << " " << message;
+    EXPECT_NE(r2.err.find(message), std::string::npos) << r2.err;
+  }
 }
 
 TEST(LiveP4RuntimeDeploy, DeployReplayAndTaskOnVethPairs) {
@@ -102,7 +122,7 @@ TEST(LiveP4RuntimeDeploy, DeployReplayAndTaskOnVethPairs) {
 
   const fs::path spiral = ws / "spiral.pcap";
   ASSERT_EQ(run_edgep4({"synth", "operator", "--task", "spiral", "--seconds", "3", "--seed", "7", "-o", spiral.string()}).exit_code, 0);
-  expect_traffic_equals_model(ns, ws, ws.tasks(), spiral, "deployed");
+  ASSERT_NO_FATAL_FAILURE(expect_traffic_equals_model(ns, ws, ws.tasks(), spiral, "deployed"));
 
   const fs::path tasks2 = with_threshold(ws, 1.5, "tasks-1.5mm.json");
   const auto t = run_shell(ns.in(edgep4_cmd({"task", "--target", "bmv2", "--tasks", tasks2.string(), "--p4runtime",
@@ -112,8 +132,8 @@ TEST(LiveP4RuntimeDeploy, DeployReplayAndTaskOnVethPairs) {
   EXPECT_EQ(pid_of_switch(), pid) << "task restarted the switch";
   const fs::path line = ws / "line.pcap";
   ASSERT_EQ(run_edgep4({"synth", "operator", "--task", "line", "--seconds", "3", "--seed", "8", "-o", line.string()}).exit_code, 0);
-  shift_x_by_100mm(line, ws / "line-far.pcap");
-  expect_traffic_equals_model(ns, ws, tasks2, ws / "line-far.pcap", "after-task");
+  ASSERT_NO_FATAL_FAILURE(shift_x_by_100mm(line, ws / "line-far.pcap"));
+  ASSERT_NO_FATAL_FAILURE(expect_traffic_equals_model(ns, ws, tasks2, ws / "line-far.pcap", "after-task"));
 
   // The robot side on the same running switch: its pipeline replaced over P4Runtime, the
   // clone session written as a PacketReplicationEngineEntry; a tilted grip sent in on port 1
@@ -130,7 +150,7 @@ TEST(LiveP4RuntimeDeploy, DeployReplayAndTaskOnVethPairs) {
                         "2", "--seed", "5", "-o", grip.string()})
                 .exit_code,
             0);
-  expect_traffic_equals_model(ns, robot, robot.tasks(), grip, "corrections", "h1", "h1", 1);
+  ASSERT_NO_FATAL_FAILURE(expect_traffic_equals_model(ns, robot, robot.tasks(), grip, "corrections", "h1", "h1", 1));
 }
 
 TEST(LiveP4RuntimeDeploy, RejectedRulesLeaveThePreviousEntriesAndTheElectionIdIsKept) {
@@ -200,8 +220,71 @@ TEST(LiveP4RuntimeDeploy, RejectedRulesLeaveThePreviousEntriesAndTheElectionIdIs
     EXPECT_NE(refused.exit_code, 0);
     EXPECT_NE(refused.err.find("the primary holds 0:9"), std::string::npos) << refused.err;
     EXPECT_NE(refused.err.find("Nothing was changed."), std::string::npos) << refused.err;
+    const auto refused_deploy = edgep4({"deploy", "--target", "bmv2", "--dir", rendered.string()});
+    EXPECT_NE(refused_deploy.exit_code, 0);
+    EXPECT_NE(refused_deploy.err.find("the primary holds 0:9"), std::string::npos) << refused_deploy.err;
+    EXPECT_NE(refused_deploy.err.find("The switch was not changed."), std::string::npos) << refused_deploy.err;
+    EXPECT_EQ(read_back(sw.address(), slot_of(state, at), rendered3), std::vector<std::string>{});
   }
   EXPECT_EQ(read_back(sw.address(), slot_of(state, at), rendered3), std::vector<std::string>{});
+}
+
+// The robot side moved to another port: the clone session is modified with the routes and the
+// binding. A clone session the recording does not know (written by another controller) is
+// drift: task refuses before it changes anything.
+TEST(LiveP4RuntimeDeploy, CloneSessionsAreChangedAndAForeignOneIsDrift) {
+  EDGEP4_REQUIRE_P4_TOOL(ssg, "simple_switch_grpc");
+  EDGEP4_REQUIRE_P4_TOOL(p4c, "p4c-bm2-ss");
+  TargetWorkspace ws("examples/tasks-robot.json");
+  ScratchDir work;
+  GrpcSwitch sw(work);
+  ASSERT_TRUE(sw.ready()) << "simple_switch_grpc did not open its gRPC port: " << sw.problem();
+  const fs::path state = ws / "state";
+  const auto edgep4 = [&](std::vector<std::string> args) {
+    args.insert(args.end(), {"--p4runtime", sw.address(), "--state-dir", state.string()});
+    return run_edgep4(args);
+  };
+  const auto d = edgep4({"deploy", "--target", "bmv2", "--dir", render(ws.tasks(), ws / "rendered").string()});
+  ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
+  EXPECT_NE(d.out.find("1 clone session"), std::string::npos) << d.out;
+
+  std::string text = slurp(ws.tasks());
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"\"robot\": 1}", "\"robot\": 2}"}, {"\"default_ingress_port\": 1", "\"default_ingress_port\": 2"},
+           {"\"ingress_port\": 1,", "\"ingress_port\": 2,"}}) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  }
+  const fs::path moved = ws / "tasks-robot-port2.json";
+  write_text(moved, text);
+  const auto t = edgep4({"task", "--target", "bmv2", "--tasks", moved.string()});
+  ASSERT_EQ(t.exit_code, 0) << t.out << t.err;
+  EXPECT_NE(t.out.find("#   modify clone_session 100 -> 2.1 (was 1.1)"), std::string::npos) << t.out;
+  const auto rendered_moved = render(moved, ws / "rendered-port2");
+  const fs::path slot = slot_of(state, sw.address());
+  EXPECT_EQ(read_back(sw.address(), slot, rendered_moved), std::vector<std::string>{});
+
+  {
+    p4rt::Client other(sw.address(), 0, {0, 50}, std::chrono::seconds(10));
+    p4::v1::Update u;
+    u.set_type(p4::v1::Update::INSERT);
+    auto* session = u.mutable_entity()->mutable_packet_replication_engine_entry()->mutable_clone_session_entry();
+    session->set_session_id(555);
+    auto* replica = session->add_replicas();
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+    replica->set_egress_port(3);
+#pragma GCC diagnostic pop
+    other.write({u}, p4::v1::WriteRequest::CONTINUE_ON_ERROR);
+  }
+  const auto drift = edgep4({"task", "--target", "bmv2", "--tasks", ws.tasks().string()});
+  EXPECT_NE(drift.exit_code, 0);
+  EXPECT_NE(drift.err.find("the switch no longer matches the recorded deployment"), std::string::npos) << drift.err;
+  EXPECT_NE(drift.err.find("unexpected: clone_session 555 -> 3.0"), std::string::npos) << drift.err;
+  EXPECT_NE(drift.err.find("Nothing was changed."), std::string::npos) << drift.err;
+  EXPECT_EQ(read_back(sw.address(), slot, rendered_moved),
+            std::vector<std::string>{"unexpected: clone_session 555 -> 3.0"});
 }
 
 }  // namespace

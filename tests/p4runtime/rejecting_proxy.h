@@ -1,7 +1,7 @@
 #pragma once
 // A P4Runtime server in the test process that passes every call to a real switch, except that
-// it can be told to corrupt one update of the next Write batch with at least N INSERTs (its
-// table id set to one the P4Info lacks), so the real switch rejects exactly that rule, the
+// it can be told to corrupt one update of the next CONTINUE_ON_ERROR Write batch with at least
+// N INSERTs (its table id set to one the P4Info lacks), so the real switch rejects exactly that rule, the
 // way a full table or a target limit would. The proxy stands where a switch would; the
 // rejection is the switch's own.
 #include <grpcpp/grpcpp.h>
@@ -42,8 +42,11 @@ class RejectingProxy final : public p4::v1::P4Runtime::Service {
     int inserts = 0, last = -1;
     for (int i = 0; i < forwarded.updates_size(); ++i)
       if (forwarded.updates(i).type() == p4::v1::Update::INSERT) ++inserts, last = i;
+    // Only a batch the switch evaluates update by update: an atomic mode it does not offer is
+    // refused as a whole, and the retry in CONTINUE_ON_ERROR is the batch to spoil.
     int want = reject_at_.load();
-    if (want > 0 && inserts >= want && reject_at_.compare_exchange_strong(want, 0)) {
+    if (forwarded.atomicity() == p4::v1::WriteRequest::CONTINUE_ON_ERROR && want > 0 && inserts >= want &&
+        reject_at_.compare_exchange_strong(want, 0)) {
       forwarded.mutable_updates(last)->mutable_entity()->mutable_table_entry()->set_table_id(0x02ffffff);
       ++rejected_;
     }
@@ -90,8 +93,9 @@ class RejectingProxy final : public p4::v1::P4Runtime::Service {
     upstream->WritesDone();
     context.TryCancel();
     down.join();
-    upstream->Finish();
-    return grpc::Status::OK;
+    // The switch's verdict on the stream (a refused arbitration, say) reaches the client.
+    const grpc::Status status = upstream->Finish();
+    return status.error_code() == grpc::StatusCode::CANCELLED ? grpc::Status::OK : status;
   }
 
  private:
