@@ -139,6 +139,29 @@ bool is_local_host(const std::string& host) {
   return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
 }
 
+bool bmv2_switch_to_start(DeployContext& ctx, const std::string& channel, const std::string& option,
+                          const std::string& tool) {
+  const auto& o = ctx.options;
+  bool listening = false;
+  std::string why;
+  ctx.act(fmt::format("check whether a switch answers on {} {}", channel, o.endpoint.str()), [&] {
+    auto err = tcp_connect_error(o.endpoint, o.connect_timeout);
+    listening = !err;
+    if (err) why = *err;
+  });
+  // A dry run cannot ask: it shows the plan for a switch that answers unless -i asks to start one.
+  if (ctx.dry_run()) listening = o.interfaces.empty();
+  const bool start = !o.interfaces.empty() && !listening;
+  if (!listening && !start)
+    throw StepFailure("reach", fmt::format("no BMv2 switch answers on {} {} ({}); start one with -i PORT@IFACE "
+                                           "(repeatable), or point {} at a running {}",
+                                           channel, o.endpoint.str(), why, option, tool));
+  if (listening && !o.interfaces.empty())
+    ctx.log << fmt::format("# a switch already answers on {}: its program is replaced in place, -i is ignored\n",
+                           o.endpoint.str());
+  return start;
+}
+
 void compile_bmv2_program(DeployContext& ctx, const std::string& p4c, const fs::path& root) {
   const Bmv2Files n{root};
   ProcessRequest build;
@@ -266,23 +289,7 @@ class Bmv2Deployment : public TargetDeployment {
 
  private:
   void reach(DeployContext& ctx) {
-    bool listening = false;
-    std::string why;
-    ctx.act(fmt::format("check whether a switch answers on Thrift {}", o_.endpoint.str()), [&] {
-      auto err = tcp_connect_error(o_.endpoint, o_.connect_timeout);
-      listening = !err;
-      if (err) why = *err;
-    });
-    // A dry run cannot ask: it shows the plan for a switch that answers unless -i asks to start one.
-    if (ctx.dry_run()) listening = o_.interfaces.empty();
-    start_ = !o_.interfaces.empty() && !listening;
-    if (!listening && !start_)
-      throw StepFailure("reach", fmt::format("no BMv2 switch answers on Thrift {} ({}); start one with -i PORT@IFACE "
-                                             "(repeatable), or point --rte at a running simple_switch",
-                                             o_.endpoint.str(), why));
-    if (listening && !o_.interfaces.empty())
-      ctx.log << fmt::format("# a switch already answers on {}: its program is replaced in place, -i is ignored\n",
-                             o_.endpoint.str());
+    start_ = bmv2_switch_to_start(ctx, "Thrift", "--rte", "simple_switch");
     keep_pid_ = ctx.previous ? ctx.previous->bmv2_pid : 0;
     stage_rendered(ctx, rendered_, next(ctx).rendered());
   }

@@ -17,6 +17,11 @@ DeployResult unload_ebpf(const DeployOptions& options, std::ostream& log);
 
 // ---- BMv2, shared by the Thrift path (deploy_bmv2.cpp) and the P4Runtime one (lib/p4runtime) ----
 struct DeployContext;
+// reach: whether a switch answers on the options' endpoint (`channel` "Thrift" or "P4Runtime").
+// True when one is to be started (-i, nothing listening); StepFailure naming `option` and `tool`
+// when none answers and none is to be started.
+bool bmv2_switch_to_start(DeployContext& ctx, const std::string& channel, const std::string& option,
+                          const std::string& tool);
 // p4c-bm2-ss: ROOT/rendered/main.p4 -> ROOT/main.json and ROOT/main.p4info.txt.
 void compile_bmv2_program(DeployContext& ctx, const std::string& p4c, const std::filesystem::path& root);
 // Starts `argv` (simple_switch or simple_switch_grpc; its log in the state slot) and waits until

@@ -4,6 +4,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <future>
+#include <optional>
 
 #include "google/rpc/code.pb.h"
 #include "google/rpc/status.pb.h"
@@ -86,27 +87,46 @@ Client::Client(const std::string& address, std::uint64_t device_id, ElectionId e
   if (!stream_->Write(request))
     throw P4RuntimeError(fmt::format("P4Runtime {}: the stream channel closed before arbitration", address),
                          static_cast<int>(grpc::StatusCode::UNAVAILABLE));
-  // The answer comes at once from a live server; a server that never answers must not hang
-  // the tool, so the read runs aside and the stream is cancelled after the timeout.
-  p4::v1::StreamMessageResponse response;
-  auto reply = std::async(std::launch::async, [&] {
-    while (stream_->Read(&response))
-      if (response.has_arbitration()) return true;
-    return false;
+  // The stream stays read for as long as the client lives: the first arbitration answer says
+  // whether we are primary; a later one (a controller with a higher election id arrived) or
+  // the stream's end takes the role away, which a failed write then names. A server that never
+  // answers must not hang the tool, so the wait has the timeout and the stream is cancelled.
+  std::promise<std::optional<p4::v1::MasterArbitrationUpdate>> first_answer;
+  auto answer = first_answer.get_future();
+  reader_ = std::thread([this, promise = std::move(first_answer)]() mutable {
+    p4::v1::StreamMessageResponse response;
+    bool answered = false;
+    while (stream_->Read(&response)) {
+      if (!response.has_arbitration()) continue;  // packet-in, digests: not used
+      if (!answered) {
+        answered = true;
+        primary_ = response.arbitration().status().code() == 0;
+        promise.set_value(response.arbitration());
+      } else {
+        primary_ = response.arbitration().status().code() == 0;
+      }
+    }
+    primary_ = false;
+    if (!answered) promise.set_value(std::nullopt);
   });
-  if (reply.wait_for(timeout) != std::future_status::ready) {
+  const auto stop_reading = [&] {
     stream_context_->TryCancel();
-    reply.wait();
+    reader_.join();
+  };
+  if (answer.wait_for(timeout) != std::future_status::ready) {
+    stop_reading();
     throw P4RuntimeError(fmt::format("P4Runtime {}: no arbitration answer within {} ms", address, timeout.count()),
                          static_cast<int>(grpc::StatusCode::DEADLINE_EXCEEDED));
   }
-  if (!reply.get()) {
+  const auto arbitration_answer = answer.get();
+  if (!arbitration_answer) {
+    reader_.join();
     const grpc::Status s = stream_->Finish();
     throw P4RuntimeError(describe_status(address, "arbitration", s), s.error_code());
   }
-  const auto& a = response.arbitration();
+  const auto& a = *arbitration_answer;
   if (a.status().code() != 0) {
-    stream_context_->TryCancel();
+    stop_reading();
     stream_->Finish();
     stream_.reset();
     // Not an error of the request: the role is taken. PERMISSION_DENIED is what a write of a
@@ -123,6 +143,7 @@ Client::~Client() {
   if (stream_) {
     stream_->WritesDone();
     stream_context_->TryCancel();
+    if (reader_.joinable()) reader_.join();
     stream_->Finish();
   }
 }
@@ -192,6 +213,10 @@ void Client::write(const std::vector<p4::v1::Update>& updates, p4::v1::WriteRequ
   for (std::size_t i = 0; i < failed.size() && i < 5; ++i)
     what += fmt::format("; update {}: {} ({})", failed[i].index, grpc_code_name(failed[i].code), failed[i].message);
   if (failed.size() > 5) what += fmt::format("; {} more failed updates", failed.size() - 5);
+  if (stream_ && !primary_)
+    what += fmt::format("; this controller (election id {}:{}) is no longer primary: another controller took the "
+                        "role, or the stream closed",
+                        election_id_.high, election_id_.low);
   throw P4RuntimeError(what, s.error_code(), std::move(failed));
 }
 

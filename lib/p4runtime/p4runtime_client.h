@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <thread>
+#include <atomic>
 #include <vector>
 
 #include "error.h"
@@ -56,6 +58,9 @@ class Client {
   Client& operator=(const Client&) = delete;
 
   const std::string& address() const { return address_; }
+  // False once the switch told the stream that another controller is primary, or the stream
+  // ended (a reader is never primary).
+  bool is_primary() const { return primary_; }
   std::string api_version();  // Capabilities
 
   // VERIFY_AND_COMMIT of `p4info` with the target's device config (BMv2: the JSON).
@@ -82,6 +87,8 @@ class Client {
   std::unique_ptr<p4::v1::P4Runtime::Stub> stub_;
   std::unique_ptr<grpc::ClientContext> stream_context_;
   std::unique_ptr<grpc::ClientReaderWriter<p4::v1::StreamMessageRequest, p4::v1::StreamMessageResponse>> stream_;
+  std::thread reader_;  // reads stream_ until it ends
+  std::atomic<bool> primary_{false};
 };
 
 // "P4Runtime <address>: <what>: <gRPC code name> (<message>)".

@@ -224,22 +224,8 @@ class P4RuntimeDeployment : public TargetDeployment {
 
   void reach(DeployContext& ctx) {
     current_step_ = "reach";
-    bool listening = false;
-    std::string why;
-    ctx.act(fmt::format("check whether a switch answers on P4Runtime {}", o_.endpoint.str()), [&] {
-      auto err = tcp_connect_error(o_.endpoint, o_.connect_timeout);
-      listening = !err;
-      if (err) why = *err;
-    });
-    if (ctx.dry_run()) listening = o_.interfaces.empty();
-    start_ = !o_.interfaces.empty() && !listening;
-    if (!listening && !start_)
-      throw StepFailure("reach", fmt::format("no P4Runtime server answers on {} ({}); start one with -i PORT@IFACE "
-                                             "(repeatable), or point --p4runtime at a running simple_switch_grpc",
-                                             o_.endpoint.str(), why));
-    if (listening && !o_.interfaces.empty())
-      ctx.log << fmt::format("# a switch already answers on {}: its pipeline is replaced, -i is ignored\n",
-                             o_.endpoint.str());
+    start_ = bmv2_switch_to_start(ctx, "P4Runtime", "--p4runtime", "simple_switch_grpc");
+    const bool listening = !start_;
     previous_pid_ = ctx.previous ? ctx.previous->bmv2_pid : 0;
     // The slot's lock first (another edgep4 on this switch stops us here), then arbitration
     // before anything changes: another controller holding the switch stops us there.

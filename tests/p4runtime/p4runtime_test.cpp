@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <set>
+#include <thread>
 
 #include "bmv2_cli.h"
 #include "deploy_fakes.h"
@@ -221,6 +222,24 @@ TEST(LiveP4Runtime, PipelineEntriesReadBackRefusedUpdateAndArbitration) {
     for (const auto& u : entities.updates) inserts += u.type() == p4::v1::Update::INSERT;
     EXPECT_EQ(e.failed_updates().size(), inserts) << e.what();
   }
+
+  // A controller with a higher election id takes the role: the switch tells the old primary
+  // on its stream, and the old primary's next write is refused and says why.
+  EXPECT_TRUE(primary.is_primary());
+  Client higher(sw.address(), 0, {0, 20}, std::chrono::seconds(10));
+  for (int i = 0; i < 100 && primary.is_primary(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_FALSE(primary.is_primary());
+  p4::v1::Update late = good;
+  late.mutable_entity()->mutable_table_entry()->mutable_match(0)->mutable_exact()->set_value(
+      p4rt::encode_value(203, pose_table.match[0].bitwidth, "se"));
+  try {
+    primary.write({late}, p4::v1::WriteRequest::CONTINUE_ON_ERROR);
+    FAIL() << "a controller that lost the primary role wrote";
+  } catch (const p4rt::P4RuntimeError& e) {
+    EXPECT_EQ(e.code(), static_cast<int>(grpc::StatusCode::PERMISSION_DENIED)) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is no longer primary"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(higher.is_primary());
 }
 
 TEST(LiveP4Runtime, NoServerIsAClearErrorNotAHang) {
