@@ -29,6 +29,12 @@ P4InfoIndex::P4InfoIndex(p4::config::v1::P4Info info, std::string origin) : info
     table_by_id_[table.id] = tables_.size();
     tables_.push_back(std::move(table));
   }
+  for (const auto& r : info_.registers())
+    registers_.push_back({r.preamble().id(), r.preamble().name(),
+                          r.type_spec().has_bitstring() && r.type_spec().bitstring().has_bit()
+                              ? r.type_spec().bitstring().bit().bitwidth()
+                              : 0,
+                          r.size()});
   for (const auto& a : info_.actions()) {
     Action action{a.preamble().id(), a.preamble().name(), {}};
     for (const auto& p : a.params()) action.params.push_back({p.id(), p.name(), p.bitwidth(), 0});
@@ -48,6 +54,29 @@ const P4InfoIndex::Action& P4InfoIndex::action(const std::string& name) const {
   if (it == action_by_name_.end()) throw InputError(fmt::format("{}: no action '{}' in the P4Info", origin_, name));
   return actions_[it->second];
 }
+const P4InfoIndex::Register& P4InfoIndex::register_array(const std::string& name) const {
+  for (const auto& r : registers_)
+    if (r.name == name) return r;
+  throw InputError(fmt::format("{}: no register '{}' in the P4Info", origin_, name));
+}
+
+p4::v1::Entity register_cell(const P4InfoIndex::Register& reg, std::int64_t index, std::optional<std::uint64_t> value) {
+  if (index < 0 || index >= reg.size)
+    throw InputError(fmt::format("register {}[{}]: the array has {} cells", reg.name, index, reg.size));
+  p4::v1::Entity e;
+  auto* cell = e.mutable_register_entry();
+  cell->set_register_id(reg.id);
+  cell->mutable_index()->set_index(index);
+  if (value) cell->mutable_data()->set_bitstring(encode_value(*value, reg.bitwidth, fmt::format("register {}[{}]", reg.name, index)));
+  return e;
+}
+
+std::uint64_t register_cell_value(const p4::v1::Entity& entity) {
+  if (!entity.has_register_entry() || !entity.register_entry().data().has_bitstring())
+    throw RuntimeError("the switch answered a register read with something else: " + entity.ShortDebugString());
+  return decode_value(entity.register_entry().data().bitstring());
+}
+
 const P4InfoIndex::Table& P4InfoIndex::table(std::uint32_t id) const {
   const auto it = table_by_id_.find(id);
   if (it == table_by_id_.end()) throw RuntimeError(fmt::format("{}: no table with id {} in the P4Info", origin_, id));

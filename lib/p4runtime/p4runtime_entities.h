@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,15 @@ class P4InfoIndex {
     std::vector<Field> params;
   };
 
+  struct Register {
+    std::uint32_t id = 0;
+    std::string name;
+    int bitwidth = 0;
+    std::int64_t size = 0;
+  };
+
   P4InfoIndex(p4::config::v1::P4Info info, std::string origin);
+  const Register& register_array(const std::string& name) const;  // InputError naming the origin when unknown
   const Table& table(const std::string& name) const;  // InputError naming the origin when unknown
   const Action& action(const std::string& name) const;
   const Table& table(std::uint32_t id) const;
@@ -51,6 +60,7 @@ class P4InfoIndex {
   std::string origin_;
   std::vector<Table> tables_;
   std::vector<Action> actions_;
+  std::vector<Register> registers_;
   std::map<std::string, std::size_t> table_by_name_, action_by_name_;
   std::map<std::uint32_t, std::size_t> table_by_id_, action_by_id_;
 };
@@ -58,6 +68,13 @@ class P4InfoIndex {
 // Big-endian bytes of `value` in ceil(bitwidth / 8) bytes; InputError when it does not fit.
 std::string encode_value(std::uint64_t value, int bitwidth, const std::string& what);
 std::uint64_t decode_value(const std::string& bytes);
+
+// One cell of a register array: to read (no value) or to write with MODIFY. InputError when
+// the index is outside the array or the value does not fit its width.
+p4::v1::Entity register_cell(const P4InfoIndex::Register& reg, std::int64_t index,
+                             std::optional<std::uint64_t> value = std::nullopt);
+// The value a register read returned (its P4Data bitstring); RuntimeError for another kind.
+std::uint64_t register_cell_value(const p4::v1::Entity& entity);
 
 struct RuntimeEntities {
   std::vector<p4::v1::Update> updates;  // clone sessions, default actions, then entries: file order within each

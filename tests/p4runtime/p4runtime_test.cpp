@@ -223,6 +223,33 @@ TEST(LiveP4Runtime, PipelineEntriesReadBackRefusedUpdateAndArbitration) {
     EXPECT_EQ(e.failed_updates().size(), inserts) << e.what();
   }
 
+  // Registers: a cell written and read back where the target offers it; BMv2's P4Runtime
+  // server answers UNIMPLEMENTED for both (its PI has no register support), which the error
+  // names. Either way the request was well-formed: no INVALID_ARGUMENT.
+  const auto& tremor_x = r->index.register_array("ingress.tremor_x");
+  EXPECT_EQ(tremor_x.bitwidth, 16);
+  try {
+    primary.write({[&] {
+                     p4::v1::Update u;
+                     u.set_type(p4::v1::Update::MODIFY);
+                     *u.mutable_entity() = p4rt::register_cell(tremor_x, 0, 1234);
+                     return u;
+                   }()},
+                  p4::v1::WriteRequest::CONTINUE_ON_ERROR);
+    const auto cells = primary.read({p4rt::register_cell(tremor_x, 0)});
+    ASSERT_EQ(cells.size(), 1u);
+    EXPECT_EQ(p4rt::register_cell_value(cells[0]), 1234u);
+    RecordProperty("registers", "written and read back");
+  } catch (const p4rt::P4RuntimeError& e) {
+    RecordProperty("registers", e.what());
+    const bool refused = e.code() == static_cast<int>(grpc::StatusCode::UNIMPLEMENTED) ||
+                         (e.failed_updates().size() == 1 &&
+                          e.failed_updates()[0].code == static_cast<int>(grpc::StatusCode::UNIMPLEMENTED));
+    EXPECT_TRUE(refused) << e.what();
+  }
+  EXPECT_THROW(p4rt::register_cell(tremor_x, tremor_x.size), InputError);
+  EXPECT_THROW(p4rt::register_cell(tremor_x, 0, 0x10000), InputError);
+
   // A controller with a higher election id takes the role: the switch tells the old primary
   // on its stream, and the old primary's next write is refused and says why.
   EXPECT_TRUE(primary.is_primary());
