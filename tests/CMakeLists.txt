@@ -10,6 +10,9 @@ add_executable(edgep4_tests ${EDGEP4_TEST_SOURCES})
 target_link_libraries(edgep4_tests PRIVATE edgep4lib PkgConfig::PCAP GTest::gtest GTest::gtest_main)
 if(EDGEP4_HAVE_P4RUNTIME)
   target_link_libraries(edgep4_tests PRIVATE edgep4_p4runtime)
+  # Only the README test asks (its P4Runtime block); one file, so the others do not rebuild.
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/readme_test.cpp PROPERTIES COMPILE_DEFINITIONS
+                              EDGEP4_HAVE_P4RUNTIME=1)
 endif()
 # Shared fixtures (test_support.h, deploy_fakes.h, ...) are included by name from any folder.
 file(GLOB EDGEP4_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)

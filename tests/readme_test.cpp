@@ -96,8 +96,9 @@ TEST(Readme, EveryCommandRunsAsWrittenAndItsSampleOutputIsReal) {
   std::string p4runtime_why = bmv2_why;
   if (const auto t = find_p4_tool("simple_switch_grpc"); p4runtime_runs && !t.path)
     p4runtime_runs = false, p4runtime_why = t.problem;
-  if (p4runtime_runs && run_edgep4({"deploy", "--help"}).out.find("--p4runtime") == std::string::npos)
-    p4runtime_runs = false, p4runtime_why = "edgep4 was built without the P4Runtime client";
+#ifndef EDGEP4_HAVE_P4RUNTIME
+  p4runtime_runs = false, p4runtime_why = "edgep4 was built without the P4Runtime client";
+#endif
   if (!p4runtime_runs && p4_tools_expected()) ADD_FAILURE() << "README's P4Runtime section cannot run: " << p4runtime_why;
   // ```sh ebpf blocks load the eBPF program into this kernel: they need root and clang.
   const std::string ebpf_why = ebpf_unavailable_reason();
