@@ -14,6 +14,7 @@
 #include "path_roles.h"
 #include "commands.h"
 #include "error.h"
+#include "fsr_cell_inference.h"
 #include "json_input.h"
 #include "pcap_io.h"
 
@@ -72,6 +73,30 @@ int run_analyze(const AnalyzeOptions& o) {
   std::unique_ptr<PcapReader> before;
   if (!o.before.empty()) before = std::make_unique<PcapReader>(o.before);
 
+  // Without fsr_cells in the config, the first frames of every capture tell it.
+  std::vector<std::unique_ptr<PrefetchedSource>> ahead;
+  std::vector<FrameSource*> sources;
+  for (auto& r : readers) sources.push_back(r.get());
+  FrameSource* before_source = before.get();
+  if (config.fsr_cells_from != "config") {
+    constexpr std::size_t kFramesAhead = 1024, kBytesAhead = 4u << 20;  // per capture: RSS stays small
+    std::vector<const PrefetchedSource*> looked_at;
+    for (auto*& s : sources) {
+      ahead.push_back(std::make_unique<PrefetchedSource>(*s, kFramesAhead, kBytesAhead));
+      s = ahead.back().get();
+      looked_at.push_back(ahead.back().get());
+    }
+    if (before_source) {
+      ahead.push_back(std::make_unique<PrefetchedSource>(*before_source, kFramesAhead, kBytesAhead));
+      before_source = ahead.back().get();
+      looked_at.push_back(ahead.back().get());
+    }
+    if (const auto told = infer_fsr_cells(looked_at, config.decode.udp_ports); told.cells) {
+      config.decode.fsr_cells = *told.cells;
+      config.fsr_cells_from = "frames";
+    }
+  }
+
   std::optional<OutputFile> json;
   if (!o.json.empty()) json.emplace(o.json, "--json");
   std::optional<OutputFile> html;
@@ -86,9 +111,9 @@ int run_analyze(const AnalyzeOptions& o) {
   if (!o.quiet) analyzer.on_progress([&progress](const Progress& p) { progress(p); });
 
   if (before) {
-    analyzer.add_capture_pair(*before, o.before, *readers[0], o.captures[0]);
+    analyzer.add_capture_pair(*before_source, o.before, *sources[0], o.captures[0]);
   } else {
-    for (std::size_t i = 0; i < readers.size(); ++i) analyzer.add_capture(*readers[i], o.captures[i]);
+    for (std::size_t i = 0; i < sources.size(); ++i) analyzer.add_capture(*sources[i], o.captures[i]);
   }
   const AnalysisReport report = analyzer.finish();
 

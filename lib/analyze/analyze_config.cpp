@@ -38,6 +38,7 @@ AnalyzeConfig parse_root(const JsonField& root) {
     if (c.decode.udp_ports.empty()) ports->fail("must list at least one port");
   }
   c.decode.fsr_cells = static_cast<unsigned>(root.get_int("fsr_cells", c.decode.fsr_cells, 0, wire::kMaxFsrCells));
+  if (root.find("fsr_cells")) c.fsr_cells_from = "config";
   if (auto clock = root.find("clock")) {
     c.clock = parse_telemetry_clock(*clock);
     c.clock_configured = true;

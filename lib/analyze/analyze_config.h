@@ -17,6 +17,9 @@ namespace edgep4 {
 struct AnalyzeConfig {
   std::string source = "(defaults)";  // file it came from, for messages and the report
   DecodeOptions decode;               // UDP ports (destination) and FSR cell count
+  // Where decode.fsr_cells came from: "config", else "frames" once the captures told it
+  // (fsr_cell_inference.h), else "default".
+  std::string fsr_cells_from = "default";
   ClassRules classes;
   // The clock of captures without their own entry. When the file sets none, each frame's
   // telemetry.flags says which clock it was stamped with, and `clock` (ns) is only the

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <deque>
+#include <optional>
 
 #include "decimated_path.h"
 #include "loop_matcher.h"
@@ -157,7 +159,7 @@ Analyzer::Capture& Analyzer::start(FrameSource& source, const std::filesystem::p
       TelemetryClock::defaults_for(ClockFormat::linux_mono);
   c->source = &source;
   c->path_length.emplace(config_.scales);
-  if (auto* pcap = dynamic_cast<PcapReader*>(&source)) c->file_size = pcap->file_size();
+  c->file_size = source.size_bytes();
   captures_.push_back(std::move(c));
   return *captures_.back();
 }
@@ -278,64 +280,74 @@ void Analyzer::add_capture_pair(FrameSource& before, const std::filesystem::path
   Capture& a = start(after, after_key, "capture");
   const std::size_t a_index = captures_.size() - 1;
 
-  // The after stream is a subsequence of the before stream (suppression only drops). Walk
-  // both: a window of up to 65 536 before-SIDs not yet matched, and a per-SID count of what
-  // is in the window, so an after frame with no partner costs O(1) once the window is full.
-  // Only commands count: a duplicate (one command captured twice) is skipped on either side,
-  // as it would otherwise be a discard of its own (before) or search a whole SID wrap ahead
-  // for a partner and shift every later match by one wrap (after).
-  std::vector<std::uint16_t> window(kSidSpace);
-  std::vector<std::uint32_t> in_window(kSidSpace, 0);
-  std::size_t head = 0, size = 0;
+  // The after stream is a subsequence of the before stream (suppression only drops). Both
+  // are unwrapped to 64-bit SIDs (the before stream against itself, the after stream
+  // against the before SID it last matched), so a pairing is exact for any capture length
+  // and an after command that is not in the before capture is counted as such, also when
+  // its 16-bit SID looks like one a wrap away. The before commands not yet matched wait in
+  // order; those passed over are remembered (one wrap of them), so a command that arrives
+  // late in the after capture is taken back from the discards. Only commands count: a
+  // duplicate (one command captured twice) is skipped on either side.
+  std::deque<std::uint64_t> waiting;  // extended SIDs of unmatched before commands, in order
+  WaitingBySid waiting_set, passed;   // the same as a set; the discarded ones
+  std::optional<std::uint64_t> before_highest, after_reference;
   bool before_done = false;
   std::uint64_t discarded = 0, not_in_before = 0;
   auto pull = [&]() {
     CapturedFrame f;
     while (before.next(f)) {
       FrameResult r = process_frame(b, b_index, f, config_, *shared_, frame_sink_, progress_sink_);
-      if (is_new_command(r)) {
-        window[(head + size) % kSidSpace] = r.sid;
-        ++size;
-        ++in_window[r.sid];
-        return true;
-      }
+      if (!is_new_command(r)) continue;
+      const std::uint64_t extended = extend_sid(before_highest.value_or(kExtendedSidOrigin), r.sid);
+      if (!before_highest || extended > *before_highest) before_highest = extended;
+      waiting.push_back(extended);
+      waiting_set.put(extended, 0);
+      return true;
     }
     before_done = true;
     return false;
   };
-  auto pop = [&]() {
-    --in_window[window[head]];
-    head = (head + 1) % kSidSpace;
-    --size;
+  auto behind_by_a_wrap = [](std::uint64_t sid) { return sid > kSidSpace ? sid - kSidSpace : 0; };
+  auto pass_over = [&]() {
+    const std::uint64_t sid = waiting.front();
+    waiting.pop_front();
+    waiting_set.erase(sid);
+    waiting_set.forget_below(behind_by_a_wrap(sid));  // keeps the sets about two wraps wide
+    passed.put(sid, 0);
+    passed.forget_below(behind_by_a_wrap(sid));
+    ++discarded;
   };
 
   CapturedFrame f;
   while (after.next(f)) {
     FrameResult r = process_frame(a, a_index, f, config_, *shared_, frame_sink_, progress_sink_);
-    if (r.arrival == SidArrival::late && is_command(r)) {
-      // Its before frame was passed over, and counted as discarded, when a later SID matched.
-      if (discarded > 0) --discarded;
-      continue;
-    }
     if (!is_new_command(r)) continue;
-    while (in_window[r.sid] == 0 && size < kSidSpace && !before_done) pull();
-    if (in_window[r.sid] == 0) {
+    if (!after_reference) {
+      if (waiting.empty()) pull();
+      if (waiting.empty()) {
+        ++not_in_before;
+        continue;
+      }
+      after_reference = waiting.front();
+    }
+    const std::uint64_t sid = extend_sid(*after_reference, r.sid);
+    // The before stream is read only as far as this SID could still come in it.
+    while (!waiting_set.at(sid) && !before_done && before_highest < sid && waiting.size() < kSidSpace) pull();
+    if (waiting_set.at(sid)) {
+      while (waiting.front() != sid) pass_over();
+      waiting.pop_front();
+      waiting_set.erase(sid);
+      after_reference = sid;
+    } else if (passed.at(sid)) {
+      passed.erase(sid);  // late: it was passed, not discarded
+      --discarded;
+    } else {
       ++not_in_before;
-      continue;
     }
-    while (window[head] != r.sid) {
-      pop();
-      ++discarded;
-    }
-    pop();
   }
-  discarded += size;
-  while (size > 0) pop();
+  while (!waiting.empty()) pass_over();
   while (!before_done) {
-    if (pull()) {
-      pop();
-      ++discarded;
-    }
+    if (pull()) pass_over();
   }
   report_progress(b, progress_sink_, true);
   report_progress(a, progress_sink_, true);
@@ -354,6 +366,7 @@ AnalysisReport Analyzer::finish() {
   rep.config_source = config_.source;
   rep.udp_ports = config_.decode.udp_ports;
   rep.fsr_cells = config_.decode.fsr_cells;
+  rep.fsr_cells_from = config_.fsr_cells_from;
   rep.nominal_period_ns = config_.nominal_period_ns;
   rep.relative_error_bound = LogLinearHistogram::kRelativeErrorBound;
 
@@ -409,6 +422,7 @@ AnalysisReport Analyzer::finish() {
       sr.loss_pct = sr.expected == 0 ? 0.0 : 100.0 * static_cast<double>(sr.missing) / static_cast<double>(sr.expected);
       sr.interarrival_ns = summarize(q.interarrival_ns());
       sr.jitter_rfc3550_ns = q.jitter_ns();
+      if (!q.period_fits()) sr.sender_period_ns = q.measured_period_ns();
       rep.streams.push_back(std::move(sr));
       if (s->key.traffic_class == TrafficClass::operator_command) {
         totals[i].expected += q.expected();

@@ -81,12 +81,25 @@ std::uint64_t SidTimeline::estimate_at(std::uint64_t capture_ns, std::uint64_t p
   return estimate < static_cast<std::int64_t>(kSidSpace) ? kSidSpace : static_cast<std::uint64_t>(estimate);
 }
 
-std::uint64_t LoopMatcher::unwrap(Kind& kind, const Kind& other, std::uint16_t sid, std::uint64_t capture_ns) {
+std::uint64_t LoopMatcher::unwrap(Kind& kind, const Kind& other, bool dense, std::uint16_t sid, std::uint64_t capture_ns) {
   std::uint64_t reference = kExtendedSidOrigin;
-  if (kind.highest) reference = *kind.highest;
-  else if (!other.timeline.empty()) reference = other.timeline.estimate_at(capture_ns, period_ns_);
+  if (!dense && !other.timeline.empty()) {
+    // Corrections are sparse (a clone only on a crooked grip): two may be minutes apart,
+    // more than a wrap. Their SIDs are feedback SIDs, so they are placed on the feedback's
+    // timeline wherever it is known.
+    reference = other.timeline.estimate_at(capture_ns, period_ns_);
+  } else if (kind.highest) {
+    // Advanced by the time since, so a gap of more than half a wrap lands on the right wrap.
+    const std::uint64_t elapsed = capture_ns > kind.highest_ns ? capture_ns - kind.highest_ns : 0;
+    reference = *kind.highest + (period_ns_ ? elapsed / period_ns_ : 0);
+  } else if (!other.timeline.empty()) {
+    reference = other.timeline.estimate_at(capture_ns, period_ns_);
+  }
   const std::uint64_t extended = extend_sid(reference, sid);
-  if (!kind.highest || extended > *kind.highest) kind.highest = extended;
+  if (!kind.highest || extended > *kind.highest) {
+    kind.highest = extended;
+    kind.highest_ns = capture_ns;
+  }
   kind.timeline.add(capture_ns, extended);
   return extended;
 }
@@ -98,7 +111,7 @@ void LoopMatcher::record_match(std::uint64_t delay_ns) {
 
 void LoopMatcher::feedback(std::uint16_t sid, std::uint64_t capture_ns) {
   ++feedback_;
-  const std::uint64_t extended = unwrap(feedback_sids_, correction_sids_, sid, capture_ns);
+  const std::uint64_t extended = unwrap(feedback_sids_, correction_sids_, true, sid, capture_ns);
   corrections_waiting_.forget_below(extended > kSidSpace ? extended - kSidSpace : 0);
   if (auto correction_ns = corrections_waiting_.at(extended); correction_ns && *correction_ns >= capture_ns) {
     corrections_waiting_.erase(extended);
@@ -110,7 +123,7 @@ void LoopMatcher::feedback(std::uint16_t sid, std::uint64_t capture_ns) {
 
 void LoopMatcher::correction(std::uint16_t sid, std::uint64_t capture_ns) {
   ++corrections_;
-  const std::uint64_t extended = unwrap(correction_sids_, feedback_sids_, sid, capture_ns);
+  const std::uint64_t extended = unwrap(correction_sids_, feedback_sids_, false, sid, capture_ns);
   feedback_waiting_.forget_below(extended > kSidSpace ? extended - kSidSpace : 0);
   if (auto feedback_ns = feedback_waiting_.at(extended); feedback_ns && *feedback_ns <= capture_ns) {
     feedback_waiting_.erase(extended);

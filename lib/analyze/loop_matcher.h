@@ -4,9 +4,12 @@
 //
 // The 16-bit SID wraps every 65.5 s at 1 kHz, so feedback and corrections are each unwrapped
 // to a 64-bit sequence, continuously from one capture to the next (each kind's captures in
-// time order). The first frame of the second kind is placed on the wrap the first kind was on
-// at that capture time: its extended SID nearest to the first kind's, taken from the
-// first kind's timeline at that time and advanced at one SID per nominal period. So a run
+// time order). Feedback is unwrapped against its own latest SID, advanced at one SID per
+// nominal period over any gap. A correction is placed on the wrap the feedback was on at
+// its capture time (its extended SID nearest to the feedback timeline's at that time),
+// because corrections are sparse: two of them may be more than half a wrap apart. Where no
+// feedback has been read yet (a file of corrections read first), corrections are unwrapped
+// like feedback and the first feedback is placed on the corrections' timeline. So a run
 // captured as one file, as sent and received files (read in either order), or as
 // consecutive parts gives the same matches, also when the first correction comes minutes
 // after the first feedback.
@@ -74,9 +77,11 @@ class LoopMatcher {
  private:
   struct Kind {
     std::optional<std::uint64_t> highest;  // extended SID
+    std::uint64_t highest_ns = 0;          // when it was captured
     SidTimeline timeline;
   };
-  std::uint64_t unwrap(Kind& kind, const Kind& other, std::uint16_t sid, std::uint64_t capture_ns);
+  // `dense`: feedback, a frame every period; corrections are placed on the feedback timeline.
+  std::uint64_t unwrap(Kind& kind, const Kind& other, bool dense, std::uint16_t sid, std::uint64_t capture_ns);
   void record_match(std::uint64_t delay_ns);
 
   std::uint64_t period_ns_;

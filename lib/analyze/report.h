@@ -4,6 +4,7 @@
 // Times are nanoseconds unless a name says otherwise.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,9 @@ struct StreamReport {
   double loss_pct = 0;
   DistributionSummary interarrival_ns;  // plain inter-packet delta, arrival order
   double jitter_rfc3550_ns = 0;
+  // Set when the stream's SIDs do not advance at the nominal period: its own period, which
+  // its jitter then takes for the sender clock (sequence_tracker.h).
+  std::optional<double> sender_period_ns;
 };
 
 struct TrajectoryPoint {
@@ -88,6 +92,7 @@ struct AnalysisReport {
   std::string config_source;
   std::vector<std::uint16_t> udp_ports;
   unsigned fsr_cells = 0;
+  std::string fsr_cells_from;  // "config", "frames" (their payload length) or "default"
   std::uint64_t nominal_period_ns = 0;
   double relative_error_bound = 0;  // of inexact percentiles
   std::vector<CaptureReport> captures;

@@ -53,9 +53,10 @@ std::string render_analysis_html(const AnalysisReport& rep) {
   std::string ports;
   for (auto p : rep.udp_ports) ports += (ports.empty() ? "" : ", ") + std::to_string(p);
   h += fmt::format("<h1>edgep4 analyze</h1>\n<p class=\"note\">edgep4 {}, config {}, UDP destination ports {}, {} FSR "
-                   "cells. Percentiles: nearest rank; exact below {} ns, otherwise at most {:.2f} % below the true "
+                   "cells{}. Percentiles: nearest rank; exact below {} ns, otherwise at most {:.2f} % below the true "
                    "value.</p>\n",
                    html_escape(rep.version), html_escape(rep.config_source), ports, rep.fsr_cells,
+                   html_escape(fsr_cells_origin(rep)),
                    LogLinearHistogram::kExactBelow, rep.relative_error_bound * 100);
 
   h += "<h2>Captures</h2>\n<table>\n<tr><th>file</th><th>role</th><th>frames</th><th>decoded</th><th>telemetry</th>"
@@ -141,6 +142,8 @@ std::string render_analysis_html(const AnalysisReport& rep) {
   }
   h += "</table>\n<p class=\"note\">delta = plain inter-arrival time; jitter = RFC 3550 interarrival jitter with the "
        "sender clock taken as SID &times; nominal period.</p>\n";
+  for (const auto& s : rep.streams)
+    if (s.sender_period_ns) h += "<p class=\"note\">" + html_escape(sender_period_note(rep, s)) + "</p>\n";
   h += "<script>document.documentElement.setAttribute('data-rendered', 'yes');</script>\n</body>\n</html>\n";
   return h;
 }

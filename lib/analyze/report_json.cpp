@@ -31,6 +31,7 @@ nlohmann::json analysis_to_json(const AnalysisReport& rep) {
   j["config"] = {{"source", rep.config_source},
                  {"udp_ports", rep.udp_ports},
                  {"fsr_cells", rep.fsr_cells},
+                 {"fsr_cells_from", rep.fsr_cells_from},
                  {"nominal_period_ns", rep.nominal_period_ns}};
   j["percentiles"] = {{"method", "nearest_rank"},
                       {"exact_below_ns", LogLinearHistogram::kExactBelow},
@@ -126,6 +127,7 @@ nlohmann::json analysis_to_json(const AnalysisReport& rep) {
                        {"last_sid", s.last_sid},
                        {"interarrival_ns", distribution_json(s.interarrival_ns)},
                        {"jitter_rfc3550_ns", s.jitter_rfc3550_ns}});
+    if (s.sender_period_ns) streams.back()["sender_period_ns"] = *s.sender_period_ns;
   }
   j["streams"] = std::move(streams);
   return j;

@@ -26,6 +26,13 @@ nlohmann::json distribution_json(const DistributionSummary& d);
 // "340 ns", "12.35 µs", "1.234 ms", "2.500 s".
 std::string format_duration_ns(double ns);
 
+// " (from the frames' payload length)" where the FSR cell count was inferred, else "".
+std::string fsr_cells_origin(const AnalysisReport& report);
+
+// "port-1.pcap 10.0.0.2:18006 -> 10.0.0.1:18005: its SIDs advance every 8.000 ms, not every
+// nominal 1.000 ms: ..." for a stream whose sender_period_ns is set.
+std::string sender_period_note(const AnalysisReport& report, const StreamReport& stream);
+
 // Why frames of a capture were not decoded or not timed: "short 3, wrong UDP port 12", or "".
 std::string undecodable_reasons(const CaptureReport& capture);
 

@@ -37,6 +37,18 @@ std::string format_duration_ns(double ns) {
   return {};
 }
 
+std::string fsr_cells_origin(const AnalysisReport& rep) {
+  return rep.fsr_cells_from == "frames" ? " (from the frames' payload length)" : "";
+}
+
+std::string sender_period_note(const AnalysisReport& rep, const StreamReport& s) {
+  const std::string own = format_duration_ns(s.sender_period_ns.value_or(0));
+  return fmt::format("{} {}:{} -> {}:{}: its SIDs advance every {}, not every nominal {}: its jitter takes SID x {}",
+                     std::filesystem::path(rep.captures[s.capture].file).filename().string(), format_ipv4(s.src_ip),
+                     s.src_port, format_ipv4(s.dst_ip), s.dst_port, own,
+                     format_duration_ns(static_cast<double>(rep.nominal_period_ns)), own);
+}
+
 std::string undecodable_reasons(const CaptureReport& c) {
   std::string reasons;
   const auto add = [&reasons](std::string_view what, std::uint64_t count, std::string_view note = "") {
@@ -113,8 +125,8 @@ std::string render_analysis_text(const AnalysisReport& rep) {
   std::string out;
   std::string ports;
   for (auto p : rep.udp_ports) ports += (ports.empty() ? "" : ", ") + std::to_string(p);
-  out += fmt::format("edgep4 analyze {}: config {}, UDP destination ports {}, {} FSR cells\n", rep.version,
-                     rep.config_source, ports, rep.fsr_cells);
+  out += fmt::format("edgep4 analyze {}: config {}, UDP destination ports {}, {} FSR cells{}\n", rep.version,
+                     rep.config_source, ports, rep.fsr_cells, fsr_cells_origin(rep));
   out += fmt::format("Percentiles: nearest rank; exact below {} ns, otherwise at most {:.2f} % below the true value\n",
                      LogLinearHistogram::kExactBelow, rep.relative_error_bound * 100);
 
@@ -213,6 +225,8 @@ std::string render_analysis_text(const AnalysisReport& rep) {
   }
   out += s.render();
   out += "  delta = plain inter-arrival time; jitter = RFC 3550 interarrival jitter, sender clock = SID x nominal period\n";
+  for (const auto& st : rep.streams)
+    if (st.sender_period_ns) out += "  " + sender_period_note(rep, st) + "\n";
   return out;
 }
 

@@ -17,7 +17,7 @@ SidArrival SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns)
     first_sid_ = sid;
     extended = kExtendedSidOrigin + sid;
     first_extended_ = highest_extended_ = extended;
-    first_ns_ = capture_ns;
+    first_ns_ = highest_ns_ = capture_ns;
     seen_->set(sid);
   } else {
     extended = extend_sid(highest_extended_, sid);
@@ -27,6 +27,7 @@ SidArrival SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns)
       for (std::uint64_t e = highest_extended_ + 1; e < extended; ++e) seen_->reset(e % kSidSpace);
       missing_ += static_cast<std::uint64_t>(delta - 1);
       highest_extended_ = extended;
+      highest_ns_ = capture_ns;
       seen_->set(sid);
     } else if (delta == 0 || seen_->test(sid)) {
       ++duplicates_;
@@ -60,10 +61,28 @@ void SequenceTracker::record_timing(std::uint64_t extended, std::uint64_t captur
   // the differences are taken in integers, and only the change in transit delay, a small
   // number, becomes a double.
   const auto delta_r = static_cast<std::int64_t>(capture_ns - previous_ns_);
-  const auto delta_s = static_cast<std::int64_t>(extended - previous_extended_) * static_cast<std::int64_t>(period_ns_);
+  const auto delta_sids = static_cast<std::int64_t>(extended - previous_extended_);
+  const std::int64_t delta_s = delta_sids * static_cast<std::int64_t>(period_ns_);
   interarrival_.record(delta_r > 0 ? static_cast<std::uint64_t>(delta_r) : 0);
   const std::int64_t transit_change = delta_r - delta_s;
   jitter_ns_ += (std::fabs(static_cast<double>(transit_change)) - jitter_ns_) / 16.0;
+  if (const double period = measured_period_ns(); period > 0) {
+    const double own_change = static_cast<double>(delta_r) - static_cast<double>(delta_sids) * period;
+    own_jitter_ns_ += (std::fabs(own_change) - own_jitter_ns_) / 16.0;
+  }
+}
+
+double SequenceTracker::measured_period_ns() const {
+  if (highest_extended_ <= first_extended_ || highest_ns_ < first_ns_) return 0;
+  return static_cast<double>(highest_ns_ - first_ns_) / static_cast<double>(highest_extended_ - first_extended_);
+}
+
+bool SequenceTracker::period_fits() const {
+  // A slope over a few SIDs says little: a short stream keeps the nominal period.
+  constexpr std::uint64_t kSidsForASlope = 64;
+  if (highest_extended_ - first_extended_ < kSidsForASlope) return true;
+  const double measured = measured_period_ns();
+  return std::fabs(measured - static_cast<double>(period_ns_)) <= 0.01 * static_cast<double>(period_ns_);
 }
 
 }  // namespace edgep4

@@ -8,9 +8,15 @@
 // which SIDs arrived, so memory is fixed (8 KiB) however long the stream runs.
 //
 // Jitter: RFC 3550 section 6.4.1 interarrival jitter, J += (|D| - J) / 16, with
-// D = (R_j - R_i) - (S_j - S_i); the sender clock S is SID x the nominal send period
-// (the sender keeps a fixed rate, 1 kHz in the paper), so D is the change in transit delay.
-// D is computed exactly in integer nanoseconds; only J is a double.
+// D = (R_j - R_i) - (S_j - S_i); the sender clock S is SID x the sender's period (it keeps
+// a fixed rate), so D is the change in transit delay. Which period: the nominal one (1 kHz
+// in the paper, the config's nominal_period_ms) where the stream's own SIDs advance at it,
+// within 1 % (or have advanced by fewer than 64), and then D is exact in integer
+// nanoseconds; otherwise the stream's own period,
+// its SID-to-time slope from its first frame to its highest SID so far. Taken as the nominal
+// period, a perfectly periodic 125 Hz stream would report 7 ms of jitter, the 7 ms by which
+// its frames are late on a 1 kHz clock. Both are kept as the frames come; the choice is made
+// when the report is read.
 // Also reported: the plain inter-packet delta (R_j - R_i) distribution.
 #include <bitset>
 #include <cstdint>
@@ -43,8 +49,13 @@ class SequenceTracker {
   std::uint16_t highest_sid() const { return static_cast<std::uint16_t>(highest_extended_); }
   std::uint64_t first_ns() const { return first_ns_; }
   std::uint64_t last_ns() const { return last_ns_; }
-  double jitter_ns() const { return jitter_ns_; }
+  double jitter_ns() const { return period_fits() ? jitter_ns_ : own_jitter_ns_; }
   std::uint64_t nominal_period_ns() const { return period_ns_; }
+  // The stream's own period: capture time from its first frame to its highest SID over the
+  // SIDs between (0 before the SIDs advance).
+  double measured_period_ns() const;
+  // The SIDs advance at the nominal period (within 1 %), or have advanced by fewer than 64.
+  bool period_fits() const;
   const LogLinearHistogram& interarrival_ns() const { return interarrival_; }
 
  private:
@@ -60,7 +71,9 @@ class SequenceTracker {
   bool have_previous_ = false;
   std::uint64_t previous_extended_ = 0;  // of the previous packet in arrival order
   std::uint64_t previous_ns_ = 0;
-  double jitter_ns_ = 0;
+  std::uint64_t highest_ns_ = 0;         // capture time of the highest SID
+  double jitter_ns_ = 0;                  // sender clock = SID x nominal period
+  double own_jitter_ns_ = 0;              // sender clock = SID x measured period
   LogLinearHistogram interarrival_;
 };
 

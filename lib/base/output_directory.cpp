@@ -52,9 +52,7 @@ std::string file_digest(const fs::path& file) {
   std::array<char, 1 << 16> chunk{};
   while (in.read(chunk.data(), chunk.size()) || in.gcount() > 0)
     hash.update(std::string_view(chunk.data(), static_cast<std::size_t>(in.gcount())));
-  std::string hex;
-  for (std::uint8_t b : hash.finish()) hex += fmt::format("{:02x}", b);
-  return hex;
+  return hash.finish_hex();
 }
 
 bool valid_file_name(const std::string& name) {
@@ -183,7 +181,9 @@ std::unique_ptr<OutputFile> OutputDirectory::create(const std::string& name) {
   if (!valid_file_name(name) || name == kManifest) throw std::logic_error("OutputDirectory: bad file name " + name);
   if (!files_.insert(name).second) throw std::logic_error("OutputDirectory: file created twice: " + name);
   file_cleanups_.push_back(std::make_unique<InterruptCleanup>(staged_ / name, InterruptCleanup::Kind::file));
-  return std::make_unique<OutputFile>(staged_ / name, "", requested_ / name);
+  auto file = std::make_unique<OutputFile>(staged_ / name, "", requested_ / name);
+  file->on_commit_digest([this, name](std::string hex) { digests_[name] = std::move(hex); });
+  return file;
 }
 
 void OutputDirectory::write_file(const std::string& name, std::string_view content) {
@@ -200,7 +200,10 @@ void OutputDirectory::commit() {
   // What is there, not what was asked for: a file whose writer was dropped uncommitted is
   // not listed, and nothing in the directory escapes the list.
   nlohmann::ordered_json files = nlohmann::ordered_json::array();
-  for (const auto& name : entries_of(staged_)) files.push_back({{"name", name}, {"sha256", file_digest(staged_ / name)}});
+  for (const auto& name : entries_of(staged_)) {
+    const auto hashed = digests_.find(name);  // hashed while written; anything else is read back
+    files.push_back({{"name", name}, {"sha256", hashed != digests_.end() ? hashed->second : file_digest(staged_ / name)}});
+  }
   manifest["files"] = files;
   file_cleanups_.push_back(std::make_unique<InterruptCleanup>(staged_ / kManifest, InterruptCleanup::Kind::file));
   write_output_file(staged_ / kManifest, json_text(manifest));

@@ -8,6 +8,7 @@
 // new one, never a mixture; only then are the old files, exactly those its manifest lists,
 // removed.
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -49,6 +50,7 @@ class OutputDirectory {
   bool replaces_existing_ = false;
   std::vector<std::string> previous_files_;  // of the directory being replaced
   std::set<std::string> files_;
+  std::map<std::string, std::string> digests_;  // SHA-256 of each file created here, from its writer
   std::optional<InterruptCleanup> staged_cleanup_;
   std::vector<std::unique_ptr<InterruptCleanup>> file_cleanups_;
   bool committed_ = false;

@@ -16,8 +16,6 @@ namespace edgep4 {
 namespace fs = std::filesystem;
 
 namespace {
-constexpr std::size_t kBufferBytes = 1 << 16;
-
 fs::path parent_of(const fs::path& p) {
   fs::path dir = p.parent_path();
   return dir.empty() ? fs::path(".") : dir;
@@ -70,6 +68,7 @@ OutputFile::OutputFile(const fs::path& path, std::string option, const std::opti
 }
 
 OutputFile::~OutputFile() {
+  writer_.reset();  // its thread may still be writing to fd_
   if (fd_ >= 0 && fd_ != STDOUT_FILENO) ::close(fd_);
   if (!committed_ && !staged_.empty()) ::unlink(staged_.c_str());
 }
@@ -89,24 +88,28 @@ void OutputFile::write(std::string_view bytes) {
   buffer_.append(bytes);
 }
 
+void OutputFile::on_commit_digest(std::function<void(std::string)> committed) {
+  if (writer_ || !buffer_.empty()) throw std::logic_error("OutputFile::on_commit_digest after a write");
+  digest_committed_ = std::move(committed);
+}
+
 void OutputFile::flush() {
-  std::size_t done = 0;
-  while (done < buffer_.size()) {
-    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      fail("write failed", errno);
-    }
-    done += static_cast<std::size_t>(n);
-  }
+  if (buffer_.empty()) return;
+  // A replaced file is written behind (on a second thread once large): nobody reads it
+  // before the commit. Standard output and write-through targets stay in order with the
+  // rest of what the process writes.
+  if (!writer_) writer_.emplace(fd_, target_.mode == OutputMode::replace_file, static_cast<bool>(digest_committed_));
   written_ += buffer_.size();
-  buffer_.clear();
+  if (const int error = writer_->hand_over(buffer_)) fail("write failed", error);
+  if (buffer_.capacity() < kBufferBytes) buffer_.reserve(kBufferBytes);
 }
 
 void OutputFile::prepare() {
   if (prepared_) return;
   flush();
   prepared_ = true;
+  if (writer_)
+    if (const int error = writer_->drain()) fail("write failed", error);
   if (target_.mode == OutputMode::standard_output) return;
   // Devices and pipes cannot be synced (EINVAL); a regular file that cannot is an error,
   // because rename-before-data-on-disk is how a power cut leaves an empty file.
@@ -125,9 +128,10 @@ void OutputFile::commit() {
     committed_ = true;
     cleanup_.reset();
     sync_directory(parent_of(target_.resolved));
-    return;
+  } else {
+    committed_ = true;
   }
-  committed_ = true;
+  if (digest_committed_) digest_committed_(writer_ ? writer_->digest_hex() : sha256_hex(""));
 }
 
 void commit_together(std::initializer_list<OutputFile*> files) {

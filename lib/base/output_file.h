@@ -7,6 +7,7 @@
 // untouched, and the staged file is removed on an exception or an interrupt.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <initializer_list>
 #include <memory>
 #include <optional>
@@ -16,6 +17,7 @@
 
 #include "interrupt_cleanup.h"
 #include "output_target.h"
+#include "write_behind.h"
 
 namespace edgep4 {
 
@@ -43,7 +45,14 @@ class OutputFile {
   const std::filesystem::path& path() const { return target_.requested; }
   std::uint64_t bytes_written() const { return written_; }
 
+  // Hashes the bytes as they are written (SHA-256) and hands the hex digest to `committed`
+  // when commit() has put the file in place: an output directory's manifest records the
+  // digest of every file, and reading each file back for it cost a second pass over
+  // everything written. Before the first write.
+  void on_commit_digest(std::function<void(std::string hex_digest)> committed);
+
  private:
+  static constexpr std::size_t kBufferBytes = 1 << 18;
   void flush();
   [[noreturn]] void fail(const std::string& what, int error) const;
 
@@ -54,6 +63,8 @@ class OutputFile {
   int fd_ = -1;
   std::string buffer_;
   std::uint64_t written_ = 0;
+  std::optional<WriteBehind> writer_;  // made at the first flush
+  std::function<void(std::string)> digest_committed_;
   bool prepared_ = false;
   bool committed_ = false;
 };

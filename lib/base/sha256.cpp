@@ -179,16 +179,20 @@ std::array<std::uint8_t, 32> Sha256::finish() {
   return digest;
 }
 
-std::string sha256_hex(std::string_view data) {
-  Sha256 hash;
-  hash.update(data);
+std::string Sha256::finish_hex() {
   static constexpr char hex[] = "0123456789abcdef";
   std::string out;
-  for (std::uint8_t b : hash.finish()) {
+  for (std::uint8_t b : finish()) {
     out += hex[b >> 4];
     out += hex[b & 0xF];
   }
   return out;
+}
+
+std::string sha256_hex(std::string_view data) {
+  Sha256 hash;
+  hash.update(data);
+  return hash.finish_hex();
 }
 
 }  // namespace edgep4

@@ -21,6 +21,7 @@ class Sha256 {
   void update(std::span<const std::uint8_t> bytes);
   void update(std::string_view text);
   std::array<std::uint8_t, 32> finish();  // the object must not be updated afterwards
+  std::string finish_hex();               // finish() in lower-case hex
   bool accelerated() const;               // the SHA instructions are in use
 
  private:

@@ -13,6 +13,7 @@
 #include "output_directory.h"
 #include "output_file.h"
 #include "error.h"
+#include "text_row.h"
 
 namespace edgep4 {
 namespace fs = std::filesystem;
@@ -102,22 +103,14 @@ void SimulationStats::add(const Decision& d, const IngressFrame& in, const Fixed
 // ---------------------------------------------------------------------------------------
 namespace {
 
-// One frame of look-ahead per input, copied (a FrameSource's bytes die on next()).
+// One frame of look-ahead per input. Its bytes stay in the reader until that reader's next
+// call, so the frame is processed before its input advances and is never copied.
 struct Lookahead {
   InputSource input;
   bool has = false;
-  std::uint64_t timestamp_ns = 0;
-  std::uint32_t original_length = 0;
-  std::vector<std::uint8_t> bytes;
+  CapturedFrame frame;
 
-  void advance() {
-    CapturedFrame f;
-    has = input.source->next(f);
-    if (!has) return;
-    timestamp_ns = f.timestamp_ns;
-    original_length = f.original_length;
-    bytes.assign(f.bytes.begin(), f.bytes.end());
-  }
+  void advance() { has = input.source->next(frame); }
 };
 
 }  // namespace
@@ -129,25 +122,24 @@ SimulationStats run_simulation(const TaskConfig& config, std::span<const InputSo
   std::vector<Lookahead> heads;
   heads.reserve(inputs.size());
   for (const InputSource& in : inputs) {
-    heads.push_back(Lookahead{in, false, 0, 0, {}});
+    heads.push_back(Lookahead{in, false, {}});
     heads.back().advance();
   }
   SwitchModel model(config);
-  std::vector<std::uint8_t> current;
   constexpr std::uint64_t kProgressEvery = 1u << 16;
   for (std::uint64_t frame = 1;; ++frame) {
     std::size_t pick = heads.size();
     for (std::size_t i = 0; i < heads.size(); ++i)
-      if (heads[i].has && (pick == heads.size() || heads[i].timestamp_ns < heads[pick].timestamp_ns)) pick = i;
+      if (heads[i].has && (pick == heads.size() || heads[i].frame.timestamp_ns < heads[pick].frame.timestamp_ns))
+        pick = i;
     if (pick == heads.size()) break;
     Lookahead& h = heads[pick];
-    current.swap(h.bytes);
-    const IngressFrame in{current, h.original_length, h.timestamp_ns, h.input.port};
+    const IngressFrame in{h.frame.bytes, h.frame.original_length, h.frame.timestamp_ns, h.input.port};
     ++stats.input_frames[pick];
-    h.advance();
     const Decision& d = model.process(in);
     stats.add(d, in, config.scales);
     if (sink) sink->on_decision(frame, in, d);
+    h.advance();
     if (progress && frame % kProgressEvery == 0) progress(frame);
   }
   return stats;
@@ -161,29 +153,39 @@ class DirectorySink : public DecisionSink {
   DirectorySink(const TaskConfig& config, OutputDirectory& dir)
       : config_(config), dir_(dir), csv_(dir.create("decisions.csv")) {
     for (std::uint16_t p : config.egress_ports()) writer_for(p);
-    buffer_ = "frame,sid,tid,task,verdict,reason,binding,ingress_port,egress_ports,timestamp_ns\n";
+    csv_->write("frame,sid,tid,task,verdict,reason,binding,ingress_port,egress_ports,timestamp_ns\n");
   }
 
   void on_decision(std::uint64_t frame, const IngressFrame& in, const Decision& d) override {
-    auto out = std::back_inserter(buffer_);
-    fmt::format_to(out, "{},", frame);
-    if (d.edgep4) fmt::format_to(out, "{},{},{},", d.sid, d.tid, task_kind_name(d.task));
-    else buffer_ += ",,,";
-    fmt::format_to(out, "{},{},", verdict_name(d.verdict), reason_name(d.reason, d.frame_status));
-    if (d.binding >= 0) buffer_ += config_.bindings[static_cast<std::size_t>(d.binding)].name;
-    fmt::format_to(out, ",{},", in.ingress_port);
-    bool first = true;
-    for (const EgressFrame& e : d.emitted()) {
-      fmt::format_to(out, "{}{}", first ? "" : ";", e.port);
-      first = false;
-      writer_for(e.port).write(e.timestamp_ns, e.bytes);
+    {
+      // Rows are built in the sink's own buffer and written a megabyte at a time: appended
+      // straight into the file's buffer they were ~50 % slower, the buffers having last
+      // been read by the hashing thread on the other core.
+      TextRow row(rows_);
+      row << frame << ',';
+      if (d.edgep4) row << d.sid << ',' << d.tid << ',' << task_kind_name(d.task) << ',';
+      else row << ",,,";
+      row << verdict_name(d.verdict) << ',' << reason_name(d.reason, d.frame_status) << ',';
+      if (d.binding >= 0) row << config_.bindings[static_cast<std::size_t>(d.binding)].name;
+      row << ',' << in.ingress_port << ',';
+      bool first = true;
+      for (const EgressFrame& e : d.emitted()) {
+        if (!first) row << ';';
+        row << e.port;
+        first = false;
+      }
+      row << ',' << in.timestamp_ns << '\n';
     }
-    fmt::format_to(out, ",{}\n", in.timestamp_ns);
-    if (buffer_.size() > (1u << 20)) flush();
+    if (rows_.size() >= kRowsPerWrite) {
+      csv_->write(rows_);
+      rows_.clear();
+    }
+    for (const EgressFrame& e : d.emitted()) writer_for(e.port).write(e.timestamp_ns, e.bytes);
   }
 
   void commit() {
-    flush();
+    csv_->write(rows_);
+    rows_.clear();
     csv_->commit();
     for (auto& [port, w] : writers_) w->commit();
   }
@@ -195,15 +197,12 @@ class DirectorySink : public DecisionSink {
       it = writers_.emplace(port, std::make_unique<PcapWriter>(dir_.create(fmt::format("port-{}.pcap", port)))).first;
     return *it->second;
   }
-  void flush() {
-    csv_->write(buffer_);
-    buffer_.clear();
-  }
 
   const TaskConfig& config_;
   OutputDirectory& dir_;
+  static constexpr std::size_t kRowsPerWrite = 1 << 20;  // bytes
   std::unique_ptr<OutputFile> csv_;
-  std::string buffer_;
+  std::string rows_;
   std::map<std::uint16_t, std::unique_ptr<PcapWriter>> writers_;
 };
 

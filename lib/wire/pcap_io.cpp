@@ -3,10 +3,16 @@
 #include <fmt/format.h>
 #include <pcap/pcap.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <array>
-#include <cstdio>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <optional>
+#include <vector>
 
 #include "error.h"
 #include "output_file.h"
@@ -54,20 +60,8 @@ std::optional<std::uint32_t> stated_link_type(const fs::path& file) {
 
 }  // namespace
 
-struct PcapReader::Impl {
-  pcap_t* handle = nullptr;
-  bool pcapng_checked = false;
-  // Classic pcap in a regular file: record lengths are checked against the file offsets,
-  // because libpcap silently cuts a record longer than the file's snaplen to the snaplen
-  // (and the rest of the frame would then be read as damaged EdgeP4 data).
-  std::FILE* classic_file = nullptr;
-  std::uint32_t snaplen = 0;
-  ~Impl() {
-    if (handle) pcap_close(handle);
-  }
-};
-
 namespace {
+
 bool is_classic_pcap(const fs::path& file) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) return false;
@@ -80,9 +74,137 @@ bool is_classic_pcap(const fs::path& file) {
   }
   return false;
 }
+
+// The records of a classic pcap file, read in large blocks from its file descriptor.
+// libpcap reads each record with two stdio calls and silently cuts a record longer than the
+// snaplen; learning the stored length from it cost two lseek calls per frame, which on a VM
+// was most of analyze's time. This reader sees every record's stored length and costs one
+// read() per megabyte. libpcap still opens the file (its header, version and link type are
+// checked there) and still reads pcapng and pipes. The errors are libpcap's, word for word,
+// so a damaged file is reported the same whichever reader met it (tests/wire/pcap_reader_test.cpp).
+class ClassicRecords {
+ public:
+  static constexpr std::size_t kBlock = 1 << 20;
+  static constexpr std::uint32_t kHeaderBytes = 16;
+  // libpcap's largest record for Ethernet (MAXIMUM_SNAPLEN); a larger one is damage.
+  static constexpr std::uint32_t kLargestRecord = 262144;
+
+  ClassicRecords(const fs::path& file, pcap_t* opened) : buffer_(kBlock) {
+    swapped_ = pcap_is_swapped(opened) == 1;
+    snapshot_ = static_cast<std::uint32_t>(pcap_snapshot(opened));
+    // pcap_open_offline_with_tstamp_precision(NANO) scales a microsecond file up; the magic
+    // says which the file holds.
+    std::array<std::uint8_t, 4> magic{};
+    std::ifstream in(file, std::ios::binary);
+    in.read(reinterpret_cast<char*>(magic.data()), magic.size());
+    const std::uint32_t m = load_ordered(magic.data(), 4, false);
+    microseconds_ = m == 0xA1B2C3D4u || m == 0xD4C3B2A1u;
+    // Files before version 2.3 wrote caplen and len the other way round (libpcap's
+    // lengths_swapped); 2.3 may have either.
+    const int major = pcap_major_version(opened), minor = pcap_minor_version(opened);
+    lengths_ = major == 543 || (major == 2 && minor < 3) ? Lengths::swapped
+               : major == 2 && minor == 3                ? Lengths::maybe_swapped
+                                                         : Lengths::in_order;
+    fd_ = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) throw InputError(fmt::format("{}: cannot open: {}", file.string(), std::strerror(errno)));
+    if (::lseek(fd_, 24, SEEK_SET) != 24) {
+      ::close(fd_);
+      throw InputError(fmt::format("{}: cannot read past the file header: {}", file.string(), std::strerror(errno)));
+    }
+  }
+  ~ClassicRecords() { ::close(fd_); }
+  ClassicRecords(const ClassicRecords&) = delete;
+  ClassicRecords& operator=(const ClassicRecords&) = delete;
+
+  std::uint32_t snapshot() const { return snapshot_; }
+
+  struct Record {
+    std::uint64_t timestamp_ns;
+    std::uint32_t caplen, len;
+    const std::uint8_t* data;
+  };
+  enum class Outcome { record, end, damaged, longer_than_snaplen };
+
+  // `why` gets libpcap's words for a damaged record.
+  Outcome next(Record& r, std::string& why) {
+    if (available(kHeaderBytes) < kHeaderBytes) {
+      if (end_ == pos_) return Outcome::end;
+      why = fmt::format("truncated dump file; tried to read {} header bytes, only got {}", kHeaderBytes, end_ - pos_);
+      return Outcome::damaged;
+    }
+    const std::uint8_t* h = buffer_.data() + pos_;
+    auto u32 = [&](int at) { return load_ordered(h + at, 4, swapped_); };
+    // Both unsigned, as the format defines them. (libpcap 1.10 sign-extends the seconds of
+    // a file in this host's byte order only, which made a time past 2038 negative.)
+    const std::uint64_t seconds = u32(0);
+    std::uint64_t fraction = u32(4);
+    if (microseconds_) fraction *= 1000;
+    std::uint32_t caplen = u32(8), len = u32(12);
+    if (lengths_ == Lengths::swapped || (lengths_ == Lengths::maybe_swapped && caplen > len)) std::swap(caplen, len);
+    if (caplen > kLargestRecord) {
+      why = caplen > snapshot_
+                ? fmt::format("invalid packet capture length {}, bigger than snaplen of {}", caplen, snapshot_)
+                : fmt::format("invalid packet capture length {}, bigger than maximum of {}", caplen, kLargestRecord);
+      return Outcome::damaged;
+    }
+    pos_ += kHeaderBytes;
+    const std::size_t have = available(caplen);
+    if (have < caplen) {
+      // libpcap reads the snaplen's worth of a longer record first, and says so when even that is short.
+      const bool cut_short = caplen > snapshot_ && have < snapshot_;
+      why = fmt::format("truncated dump file; tried to read {} captured bytes, only got {}",
+                        cut_short ? snapshot_ : caplen, have);
+      return Outcome::damaged;
+    }
+    r.timestamp_ns = seconds * 1000000000ull + fraction;
+    r.caplen = caplen;
+    r.len = len;
+    r.data = buffer_.data() + pos_;
+    pos_ += caplen;
+    return caplen > snapshot_ ? Outcome::longer_than_snaplen : Outcome::record;
+  }
+
+ private:
+  enum class Lengths { in_order, swapped, maybe_swapped };
+
+  // Makes `wanted` bytes contiguous at pos_ (fewer only at the end of the file); returns how
+  // many there are.
+  std::size_t available(std::size_t wanted) {
+    if (end_ - pos_ >= wanted || eof_) return end_ - pos_;
+    std::memmove(buffer_.data(), buffer_.data() + pos_, end_ - pos_);
+    end_ -= pos_;
+    pos_ = 0;
+    while (end_ < wanted && !eof_) {
+      const ssize_t n = ::read(fd_, buffer_.data() + end_, buffer_.size() - end_);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) throw InputError(fmt::format("error reading dump file: {}", std::strerror(errno)));
+      if (n == 0) eof_ = true;
+      end_ += static_cast<std::size_t>(n);
+    }
+    return std::min(end_ - pos_, wanted);
+  }
+
+  int fd_ = -1;
+  std::vector<std::uint8_t> buffer_;
+  std::size_t pos_ = 0, end_ = 0;
+  bool eof_ = false;
+  bool swapped_ = false, microseconds_ = false;
+  Lengths lengths_ = Lengths::in_order;
+  std::uint32_t snapshot_ = 0;
+};
+
 }  // namespace
 
-PcapReader::PcapReader(const fs::path& file) : impl_(std::make_unique<Impl>()), name_(file.string()) {
+struct PcapReader::Impl {
+  pcap_t* handle = nullptr;  // pcapng, pipes and the modified pcap format
+  std::unique_ptr<ClassicRecords> classic;
+  ~Impl() {
+    if (handle) pcap_close(handle);
+  }
+};
+
+PcapReader::PcapReader(const fs::path& file, Backend backend)
+    : impl_(std::make_unique<Impl>()), name_(file.string()) {
   std::error_code ec;
   if (!fs::exists(file, ec)) throw InputError(fmt::format("{}: no such file", name_));
   if (fs::is_directory(file, ec)) throw InputError(fmt::format("{}: is a directory", name_));
@@ -97,18 +219,46 @@ PcapReader::PcapReader(const fs::path& file) : impl_(std::make_unique<Impl>()), 
     throw InputError(fmt::format("{}: unsupported link type {} ({}); only Ethernet captures are supported", name_,
                                  stated, lname ? lname : "unknown"));
   }
-  if (is_classic_pcap(file)) {
-    impl_->classic_file = pcap_file(impl_->handle);
-    impl_->snaplen = static_cast<std::uint32_t>(pcap_snapshot(impl_->handle));
+  if (backend == Backend::automatic && is_classic_pcap(file)) {
+    impl_->classic = std::make_unique<ClassicRecords>(file, impl_->handle);
+    pcap_close(impl_->handle);
+    impl_->handle = nullptr;
   }
 }
 
 PcapReader::~PcapReader() = default;
 
 bool PcapReader::next(CapturedFrame& frame) {
+  if (impl_->classic) {
+    ClassicRecords::Record r{};
+    std::string why;
+    ClassicRecords::Outcome outcome;
+    try {
+      outcome = impl_->classic->next(r, why);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: damaged capture after frame {}: {}", name_, frames_, e.what()));
+    }
+    switch (outcome) {
+      case ClassicRecords::Outcome::end:
+        return false;
+      case ClassicRecords::Outcome::damaged:
+        throw InputError(fmt::format("{}: damaged capture after frame {}: {}", name_, frames_, why));
+      case ClassicRecords::Outcome::longer_than_snaplen:
+        throw InputError(fmt::format("{}: frame {}: record of {} bytes is longer than the file's snaplen {}: the "
+                                     "capture is damaged",
+                                     name_, frames_ + 1, r.caplen, impl_->classic->snapshot()));
+      case ClassicRecords::Outcome::record:
+        break;
+    }
+    frame.timestamp_ns = r.timestamp_ns;
+    frame.original_length = r.len;
+    frame.bytes = std::span<const std::uint8_t>(r.data, r.caplen);
+    ++frames_;
+    bytes_ += r.caplen + 16;
+    return true;
+  }
   pcap_pkthdr* header = nullptr;
   const u_char* data = nullptr;
-  const long before = impl_->classic_file ? std::ftell(impl_->classic_file) : -1;
   int rc = pcap_next_ex(impl_->handle, &header, &data);
   if (rc == PCAP_ERROR_BREAK) return false;
   if (rc != 1) {
@@ -124,14 +274,6 @@ bool PcapReader::next(CapturedFrame& frame) {
   // pcap_datalink only for the first, so re-check: a non-Ethernet interface is an error.
   if (pcap_datalink(impl_->handle) != kLinkTypeEthernet)
     throw InputError(fmt::format("{}: frame {} is on a non-Ethernet interface", name_, frames_ + 1));
-  if (before >= 0) {
-    const long after = std::ftell(impl_->classic_file);
-    const long stored = after - before - 16;  // the record's bytes in the file, past its 16-byte header
-    if (after >= 0 && stored > static_cast<long>(header->caplen))
-      throw InputError(fmt::format("{}: frame {}: record of {} bytes is longer than the file's snaplen {}: the "
-                                   "capture is damaged",
-                                   name_, frames_ + 1, stored, impl_->snaplen));
-  }
   frame.timestamp_ns = static_cast<std::uint64_t>(header->ts.tv_sec) * 1000000000ull +
                        static_cast<std::uint64_t>(header->ts.tv_usec);
   frame.original_length = header->len;
@@ -186,12 +328,15 @@ void PcapWriter::write(std::uint64_t timestamp_ns, std::span<const std::uint8_t>
   if (frame.size() > kPcapSnaplen)
     throw RuntimeError(fmt::format("{}: frame of {} bytes exceeds the capture's snaplen {}",
                                    impl_->file->path().string(), frame.size(), kPcapSnaplen));
-  std::string h;
-  put_le32(h, static_cast<std::uint32_t>(timestamp_ns / 1000000000ull));
-  put_le32(h, static_cast<std::uint32_t>(timestamp_ns % 1000000000ull));
-  put_le32(h, static_cast<std::uint32_t>(frame.size()));
-  put_le32(h, static_cast<std::uint32_t>(frame.size()));
-  impl_->file->write(h);
+  // On the stack: a per-frame std::string of 16 bytes is one allocation per frame.
+  std::array<std::uint8_t, 16> h{};
+  const std::array<std::uint32_t, 4> fields = {static_cast<std::uint32_t>(timestamp_ns / 1000000000ull),
+                                               static_cast<std::uint32_t>(timestamp_ns % 1000000000ull),
+                                               static_cast<std::uint32_t>(frame.size()),
+                                               static_cast<std::uint32_t>(frame.size())};
+  for (std::size_t f = 0; f < fields.size(); ++f)
+    for (std::size_t i = 0; i < 4; ++i) h[4 * f + i] = static_cast<std::uint8_t>(fields[f] >> (8 * i));
+  impl_->file->write(std::span<const std::uint8_t>(h));
   impl_->file->write(frame);
   ++frames_;
 }

@@ -22,6 +22,7 @@ class FrameSource {
   // Returns false at the end of input. Throws InputError on a damaged file.
   virtual bool next(CapturedFrame& frame) = 0;
   virtual const std::string& name() const = 0;
+  virtual std::uint64_t size_bytes() const { return 0; }  // for progress; 0 when unknown
 };
 
 inline constexpr int kLinkTypeEthernet = 1;  // DLT_EN10MB
@@ -30,13 +31,16 @@ class PcapReader : public FrameSource {
  public:
   // Throws InputError for a missing file, a non-capture, or a link type other than Ethernet
   // (for pcapng with several interfaces: any interface that is not Ethernet).
-  explicit PcapReader(const std::filesystem::path& file);
+  // `libpcap` reads a classic pcap file through libpcap as well (tests compare the two).
+  enum class Backend { automatic, libpcap };
+  explicit PcapReader(const std::filesystem::path& file, Backend backend = Backend::automatic);
   ~PcapReader() override;
   bool next(CapturedFrame& frame) override;
   const std::string& name() const override { return name_; }
   std::uint64_t frames_read() const { return frames_; }
   std::uint64_t bytes_read() const { return bytes_; }
   std::uint64_t file_size() const { return file_size_; }
+  std::uint64_t size_bytes() const override { return file_size_; }
 
  private:
   struct Impl;

@@ -18,6 +18,7 @@ struct TestFrame {
   std::int16_t x = 0, y = 0, z = 0;
   std::uint16_t dst_port = wire::kDefaultUdpPort;
   std::optional<Telemetry> telemetry;
+  unsigned fsr_cells = 15;
 };
 
 inline Telemetry telemetry_with(std::uint64_t ingress, std::uint64_t egress, wire::TaskKind kind,
@@ -39,7 +40,7 @@ inline std::vector<std::uint8_t> test_frame_bytes(const TestFrame& f) {
   m.tid = f.tid;
   m.x = f.x, m.y = f.y, m.z = f.z;
   m.qw = 10000;
-  m.fsr_count = 15;
+  m.fsr_count = f.fsr_cells;
   FrameAddressing a;
   a.dst_port = f.dst_port;
   return build_edgep4_frame(a, m, f.telemetry ? &*f.telemetry : nullptr);

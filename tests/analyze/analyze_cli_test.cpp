@@ -428,6 +428,117 @@ TEST(AnalyzeCli, LoopMatchesEveryCorrectionWhenARunOverSeveralSidWrapsIsSplitInt
   }
 }
 
+// Issue 26: a 6x4 array's feedback at 125 Hz, captured at the robot host after the switch
+// (telemetry on every frame), analyzed without a config. Every frame was bad_payload_length
+// (the default is 15 cells) and the stream's jitter read 6.997 ms (SIDs x 1 ms for a clock).
+TEST(AnalyzeCli, AnArrayOfAnotherSizeAndAnotherRateNeedNoConfig) {
+  ScratchDir dir;
+  std::vector<TestFrame> frames;
+  for (std::uint64_t k = 0; k < 1000; ++k) {
+    TestFrame f;
+    f.fsr_cells = 24;
+    f.sid = static_cast<std::uint16_t>(k);
+    f.capture_ns = 1700000000000000000ull + k * 8000000;
+    f.telemetry = telemetry_with(k * 8000000, k * 8000000 + 2000, wire::TaskKind::pose_correction);
+    frames.push_back(f);
+  }
+  write_capture(dir / "robot.pcap", frames);
+  const json j = run_json({"--quiet", (dir / "robot.pcap").string()}, dir);
+  EXPECT_EQ(j["config"]["fsr_cells"], 24);
+  EXPECT_EQ(j["config"]["fsr_cells_from"], "frames");
+  EXPECT_EQ(j["decoded_frames"], 1000);
+  ASSERT_EQ(j["streams"].size(), 1u);
+  EXPECT_EQ(j["streams"][0]["jitter_rfc3550_ns"], 0.0);
+  EXPECT_EQ(j["streams"][0]["sender_period_ns"], 8000000.0);
+  const auto text = run_edgep4({"analyze", "--quiet", (dir / "robot.pcap").string()});
+  EXPECT_NE(text.out.find("24 FSR cells (from the frames' payload length)"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("its SIDs advance every 8.000 ms, not every nominal 1.000 ms"), std::string::npos) << text.out;
+
+  // Frames of two arrays: no count fits them all, and the message says which fit what.
+  std::vector<TestFrame> mixed(frames.begin(), frames.begin() + 10);
+  for (auto f : std::vector<TestFrame>(frames.begin(), frames.begin() + 5)) {
+    f.fsr_cells = 15;
+    f.telemetry.reset();
+    mixed.push_back(f);
+  }
+  write_capture(dir / "mixed.pcap", mixed);
+  const auto r = run_edgep4({"analyze", "--quiet", (dir / "mixed.pcap").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("do not tell one FSR cell count: 5 fit 15 cells; 10 fit 24 cells (with telemetry) or 36; give "
+                       "fsr_cells in --config"),
+            std::string::npos)
+      << r.err;
+  // The config decides where it states the count.
+  write_text(dir / "c.json", R"({"fsr_cells": 15})");
+  const json stated = run_json({"--quiet", "--config", (dir / "c.json").string(), (dir / "mixed.pcap").string()}, dir);
+  EXPECT_EQ(stated["config"]["fsr_cells_from"], "config");
+  EXPECT_EQ(stated["decoded_frames"], 5);
+}
+
+// Issue 26: corrections come only on a crooked grip, so two may be further apart than half
+// a SID wrap (32.8 s at 1 kHz). Two corrections 40 s apart, both 50 us after their feedback:
+// the second once matched nothing (unwrapped against the first correction, it landed a wrap
+// early), in one capture and in sent/received files read in either order.
+TEST(AnalyzeCli, LoopMatchesTwoCorrectionsFortySecondsApart) {
+  ScratchDir dir;
+  std::vector<TestFrame> sent, received, all;
+  for (std::uint64_t k = 0; k < 60000; ++k) {
+    TestFrame fb;
+    fb.capture_ns = k * kMs;
+    fb.sid = static_cast<std::uint16_t>(k);
+    sent.push_back(fb);
+    all.push_back(fb);
+    if (k != 5000 && k != 45000) continue;
+    TestFrame c = fb;
+    c.capture_ns += 50000;
+    c.telemetry = telemetry_with(0, 300, wire::TaskKind::pose_correction, wire::kFlagClone, 1, 1);
+    received.push_back(c);
+    all.push_back(c);
+  }
+  write_capture(dir / "all.pcap", all);
+  write_capture(dir / "sent.pcap", sent);
+  write_capture(dir / "received.pcap", received);
+  for (const auto& files : {std::vector<std::string>{"all.pcap"}, std::vector<std::string>{"sent.pcap", "received.pcap"},
+                            std::vector<std::string>{"received.pcap", "sent.pcap"}}) {
+    std::vector<std::string> args{"--quiet"};
+    for (const auto& f : files) args.push_back((dir / f).string());
+    const json loop = run_json(args, dir)["loop"];
+    EXPECT_EQ(loop["corrections"], 2) << files[0];
+    EXPECT_EQ(loop["matched"], 2) << files[0];
+    EXPECT_EQ(loop["corrections_without_feedback"], 0) << files[0];
+    EXPECT_EQ(loop["delay_ns"]["max"], 50000) << files[0];
+  }
+}
+
+// Issue 26: 3 000 commands, of which every 10th passed, and after them one command the
+// operator never sent (SID 40 000, more than half a wrap from the stream): it is counted as
+// not in the before capture, and the discards stay exact (its 16-bit SID once read as a
+// late arrival, which took one off the discards).
+TEST(AnalyzeCli, TremorAnAfterCommandNotInTheBeforeCaptureIsCountedAsSuch) {
+  ScratchDir dir;
+  std::vector<TestFrame> before, after;
+  for (std::uint64_t k = 0; k < 3000; ++k) {
+    TestFrame f;
+    f.sid = static_cast<std::uint16_t>(k);
+    f.capture_ns = k * kMs;
+    before.push_back(f);
+    if (k % 10 != 0) continue;
+    f.capture_ns += 30000;
+    f.telemetry = telemetry_with(0, 200, wire::TaskKind::tremor_suppression);
+    after.push_back(f);
+  }
+  TestFrame foreign = after.back();
+  foreign.sid = 40000;
+  foreign.capture_ns += kMs;
+  after.push_back(foreign);
+  write_capture(dir / "before.pcap", before);
+  write_capture(dir / "after.pcap", after);
+  const json t = run_json({"--quiet", "--before", (dir / "before.pcap").string(), (dir / "after.pcap").string()},
+                          dir)["tremor"][0];
+  EXPECT_EQ(t["discarded"], 2700);
+  EXPECT_EQ(t["after_not_in_before"], 1);
+}
+
 namespace {
 
 // The operator's 200 000 commands (SIDs wrap three times) and the 20 000 that suppression

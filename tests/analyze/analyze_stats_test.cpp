@@ -204,6 +204,30 @@ TEST(SequenceTracker, Rfc3550JitterIsZeroForAPerfectScheduleAndSeesDelayChanges)
   EXPECT_DOUBLE_EQ(one.jitter_ns(), 1000.0);
 }
 
+// Issue 26: a perfectly periodic 125 Hz stream (a 6x4 array's feedback, captured by dumpcap)
+// had 6.997 ms of jitter: every frame 7 ms "late" on the nominal 1 kHz sender clock. Its own
+// period is its SID-to-time slope, 8 ms, and a perfect schedule has no jitter on it; one
+// frame 16 us late adds 16 us / 16 = 1 us, as it does at the nominal rate.
+TEST(SequenceTracker, Rfc3550JitterTakesTheStreamsOwnPeriodWhereTheNominalOneDoesNotFit) {
+  SequenceTracker periodic;  // nominal 1 ms
+  for (std::uint64_t i = 0; i < 1000; ++i) periodic.observe(static_cast<std::uint16_t>(i), 5000 + i * 8000000);
+  EXPECT_FALSE(periodic.period_fits());
+  EXPECT_DOUBLE_EQ(periodic.measured_period_ns(), 8000000.0);
+  EXPECT_DOUBLE_EQ(periodic.jitter_ns(), 0.0);
+  EXPECT_EQ(periodic.interarrival_ns().quantile(kP50), 8000000u);
+
+  SequenceTracker one_late;
+  for (std::uint64_t i = 0; i < 1000; ++i) one_late.observe(static_cast<std::uint16_t>(i), i * 8000000);
+  one_late.observe(1000, 1000 * 8000000ull + 16000);
+  // The slope moves by 16 ns over 1 000 SIDs: D = 16 000 - 16 ns.
+  EXPECT_NEAR(one_late.jitter_ns(), (16000.0 - 16.0) / 16.0, 0.01);
+
+  // At 1 kHz the nominal clock stays, exact in integers (the test below).
+  SequenceTracker nominal;
+  for (std::uint64_t i = 0; i < 1000; ++i) nominal.observe(static_cast<std::uint16_t>(i), 5000 + i * 1000000 + (i % 2) * 3);
+  EXPECT_TRUE(nominal.period_fits());
+}
+
 // Capture times are epoch nanoseconds (about 2^60.6), where a double resolves only 256 ns.
 TEST(SequenceTracker, Rfc3550JitterIsExactAtEpochTimestamps) {
   constexpr std::uint64_t kEpochNs = 1712345678901234567ull;  // 2024-04-05, not a multiple of 256

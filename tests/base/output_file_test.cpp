@@ -105,6 +105,33 @@ TEST(OutputDirectory, ManifestListsTheFilesAndTheCommand) {
             "      \"sha256\": \"3e23e8160039594a33894f6564e1b1348bbd7a0088d42c4acb73eeaed59c009d\"\n    }\n  ]\n}\n");
 }
 
+// Past a few megabytes a file is written, hashed and synced behind the caller (write_behind.h):
+// what lands and what the manifest says of it must be what was written, in order.
+TEST(OutputDirectory, ALargeFileWrittenBehindLandsWholeWithItsDigest) {
+  ScratchDir dir;
+  std::string expected;
+  {
+    OutputDirectory out(dir / "o", "simulate", "--out");
+    auto file = out.create("big.csv");
+    for (std::size_t i = 0; expected.size() < (40u << 20); ++i) {
+      // Pieces of many sizes, some larger than the file's own buffer.
+      const std::string piece(1 + (i * 7919) % 400000, static_cast<char>('a' + i % 26));
+      file->write(piece);
+      expected += piece;
+    }
+    out.write_file("empty.txt", "");
+    file->commit();
+    out.commit();
+  }
+  EXPECT_TRUE(slurp(dir / "o" / "big.csv") == expected) << "40 MiB differ";
+  const auto sums = testing::run_shell("cd " + testing::shell_quote((dir / "o").string()) + " && sha256sum big.csv");
+  ASSERT_EQ(sums.exit_code, 0);
+  const std::string manifest = slurp(dir / "o" / OutputDirectory::kManifest);
+  EXPECT_NE(manifest.find(sums.out.substr(0, 64)), std::string::npos) << manifest;
+  // SHA-256 of no bytes (FIPS 180-4).
+  EXPECT_NE(manifest.find("e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"), std::string::npos);
+}
+
 TEST(OutputDirectory, ReplacesOnlyItsOwnEarlierOutput) {
   ScratchDir dir;
   {

@@ -366,6 +366,23 @@ TEST_F(SimulateBadInput, MissingNotACaptureAndTruncated) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+// The file limit is hit after decisions.csv went to the writer thread (past its first
+// 4 MiB): the error is still the command's, and nothing is left behind.
+TEST(SimulateFullDisk, AWriteFailingBehindTheRunFailsItAndLeavesNothing) {
+  ScratchDir dir;
+  const std::string cd = "cd " + testing::shell_quote(dir.path().string()) + " && ";
+  const std::string bin = testing::shell_quote(EDGEP4_BINARY);
+  ASSERT_EQ(testing::run_shell(cd + bin + " synth operator --task line --seconds 100 -o in.pcap").exit_code, 0);
+  const auto r = testing::run_shell(cd + "ulimit -f 6144; trap '' XFSZ; " + bin + " simulate --tasks " +
+                                    testing::shell_quote(testing::source_path("examples/tasks-operator.json").string()) +
+                                    " --in in.pcap -o s");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("decisions.csv: write failed: File too large"), std::string::npos) << r.err;
+  std::vector<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"in.pcap"});
+}
+
 TEST_F(SimulateBadInput, FailedRunLeavesAnExistingOutputDirectoryAlone) {
   std::filesystem::create_directories(out);
   write_text(out / "marker", "previous run");
