@@ -81,17 +81,39 @@ std::unique_ptr<ebpf::LoadedProgram> load(const fs::path& tasks, const fs::path&
   return loaded;
 }
 
+// The floor every figure stands on, measured in the same run: a tc program that only returns
+// (BPF_PROG_TEST_RUN's own loop and the skb it builds), and one that also reads the clock
+// once (bpf_ktime_get_ns, slow on some VMs). Two hosts are compared by what lies above them.
+// LoadedProgram takes the program named edgep4_ingress; each baseline is an object of its own.
+std::unique_ptr<ebpf::LoadedProgram> load_baseline(const fs::path& dir, const char* name, const char* body) {
+  fs::create_directories(dir);
+  const fs::path source = dir / (std::string(name) + ".bpf.c"), object = dir / (std::string(name) + ".bpf.o");
+  std::FILE* f = std::fopen(source.c_str(), "wb");
+  std::fprintf(f,
+               "#include <linux/bpf.h>\n#include <bpf/bpf_helpers.h>\n"
+               "SEC(\"tc\") int edgep4_ingress(struct __sk_buff *skb) { %s }\n"
+               "char LICENSE[] SEC(\"license\") = \"GPL\";\n",
+               body);
+  std::fclose(f);
+  SystemProcessRunner runner;
+  ebpf::compile_program(runner, source, object);
+  return std::make_unique<ebpf::LoadedProgram>(object);
+}
+
+double empty_ns = 0;  // the empty program's mean per run, once measured
+
 void measure(const ebpf::LoadedProgram& program, const Case& c, std::uint32_t repeat) {
   const auto r = program.test_run(c.frame, kIngressBase + c.port, repeat);
   const double ns = r.duration_ns;
-  std::printf("  %-44s %7.1f ns/frame  %6.2f M frames/s  (reason %u)\n", c.name, ns, ns > 0 ? 1e3 / ns : 0.0, r.reason);
+  std::printf("  %-48s %7.1f ns/frame  %6.2f M frames/s  %7.1f ns above empty  (reason %u)\n", c.name, ns,
+              ns > 0 ? 1e3 / ns : 0.0, ns - empty_ns, r.reason);
 }
 
 void measure_single_calls(const ebpf::LoadedProgram& program, const Case& c, std::uint32_t calls) {
   const auto start = std::chrono::steady_clock::now();
   for (std::uint32_t i = 0; i < calls; ++i) program.test_run(c.frame, kIngressBase + c.port, 1);
   const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count() / calls;
-  std::printf("  %-44s %7.1f ns/frame  %6.2f M frames/s  (1 run per call, syscall included)\n", c.name, ns, 1e3 / ns);
+  std::printf("  %-48s %7.1f ns/frame  %6.2f M frames/s  (1 run per call, syscall included)\n", c.name, ns, 1e3 / ns);
 }
 
 }  // namespace
@@ -109,6 +131,18 @@ int main(int argc, char** argv) {
   const fs::path source = fs::path(EDGEP4_SOURCE_DIR) / "examples";
   try {
     std::printf("eBPF target, BPF_PROG_TEST_RUN x %u on one CPU (kernel's mean per run)\n", repeat);
+    {
+      const Case any{"", frame_with(1, {}, 0), 0};
+      const auto empty = load_baseline(scratch / "baseline", "empty", "return 0;");
+      empty_ns = empty->test_run(any.frame, kIngressBase, repeat).duration_ns;
+      const auto clock = load_baseline(scratch / "baseline", "clock",
+                                       "skb->cb[0] = (__u32)bpf_ktime_get_ns(); return 0;");
+      const double clock_ns = clock->test_run(any.frame, kIngressBase, repeat).duration_ns;
+      std::printf("baseline\n  %-48s %7.1f ns/frame  %6.2f M frames/s\n", "empty tc program (returns at once)", empty_ns,
+                  empty_ns > 0 ? 1e3 / empty_ns : 0.0);
+      std::printf("  %-48s %7.1f ns/frame  %6.2f M frames/s  %7.1f ns above empty\n", "one bpf_ktime_get_ns()", clock_ns,
+                  clock_ns > 0 ? 1e3 / clock_ns : 0.0, clock_ns - empty_ns);
+    }
     {
       const auto program_ptr = load(source / "tasks-operator.json", scratch / "operator", ifindex);
       const auto& program = *program_ptr;
