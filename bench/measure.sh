@@ -9,16 +9,24 @@
 #     input simulate is timed on, most frames dropped, one decisions.csv row per frame.
 make_captures() {
   local build="$1" dir="$2" forward="$3" line="$4"
-  "$build/edgep4" synth operator --task line --seconds "$(awk -v n="$forward" 'BEGIN { print n / 1000 }')" --tid 2 \
-    -o "$dir/forward-in.pcap" >/dev/null 2>&1
-  "$build/edgep4" simulate --tasks examples/tasks-operator.json --in "$dir/forward-in.pcap" --out "$dir/forward-sim" \
-    >/dev/null 2>&1
+  quietly "$build/edgep4" synth operator --task line --seconds "$(awk -v n="$forward" 'BEGIN { print n / 1000 }')" \
+    --tid 2 -o "$dir/forward-in.pcap"
+  quietly "$build/edgep4" simulate --tasks examples/tasks-operator.json --in "$dir/forward-in.pcap" --out "$dir/forward-sim"
   mv "$dir/forward-sim/port-1.pcap" "$dir/forward.pcap"
   rm -rf "$dir/forward-in.pcap" "$dir/forward-sim"
-  "$build/edgep4" synth operator --task line --seconds "$(awk -v n="$line" 'BEGIN { print n / 1000 }')" \
-    -o "$dir/line.pcap" >/dev/null 2>&1
+  quietly "$build/edgep4" synth operator --task line --seconds "$(awk -v n="$line" 'BEGIN { print n / 1000 }')" \
+    -o "$dir/line.pcap"
   echo '{"port_classes": {"18007": "operator_command"}}' > "$dir/analyze-config.json"
   cat "$dir/forward.pcap" "$dir/line.pcap" > /dev/null  # in the page cache, so every reader starts equal
+}
+
+# quietly COMMAND...: runs it; its output is shown only when it fails.
+quietly() {
+  local out
+  if ! out="$("$@" 2>&1)"; then
+    printf '%s\n%s\n' "failed: $*" "$out" >&2
+    return 1
+  fi
 }
 
 # best_of RUNS PREPARE COMMAND...: prints "SECONDS PEAK_KIB", the fastest wall time of RUNS

@@ -79,7 +79,7 @@ int run_analyze(const AnalyzeOptions& o) {
   for (auto& r : readers) sources.push_back(r.get());
   FrameSource* before_source = before.get();
   if (config.fsr_cells_from != "config") {
-    constexpr std::size_t kFramesAhead = 1024, kBytesAhead = 4u << 20;  // per capture: RSS stays small
+    constexpr std::size_t kFramesAhead = 256, kBytesAhead = 1u << 20;  // per capture: RSS stays small
     std::vector<const PrefetchedSource*> looked_at;
     for (auto*& s : sources) {
       ahead.push_back(std::make_unique<PrefetchedSource>(*s, kFramesAhead, kBytesAhead));
@@ -91,7 +91,7 @@ int run_analyze(const AnalyzeOptions& o) {
       before_source = ahead.back().get();
       looked_at.push_back(ahead.back().get());
     }
-    if (const auto told = infer_fsr_cells(looked_at, config.decode.udp_ports); told.cells) {
+    if (const auto told = infer_fsr_cells(looked_at, config.decode.udp_ports, config.decode.fsr_cells); told.inferred) {
       config.decode.fsr_cells = *told.cells;
       config.fsr_cells_from = "frames";
     }

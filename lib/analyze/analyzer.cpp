@@ -281,18 +281,32 @@ void Analyzer::add_capture_pair(FrameSource& before, const std::filesystem::path
   const std::size_t a_index = captures_.size() - 1;
 
   // The after stream is a subsequence of the before stream (suppression only drops). Both
-  // are unwrapped to 64-bit SIDs (the before stream against itself, the after stream
-  // against the before SID it last matched), so a pairing is exact for any capture length
-  // and an after command that is not in the before capture is counted as such, also when
-  // its 16-bit SID looks like one a wrap away. The before commands not yet matched wait in
-  // order; those passed over are remembered (one wrap of them), so a command that arrives
+  // are unwrapped to 64-bit SIDs, so a pairing is exact for any capture length and an after
+  // command that is not in the before capture is counted as such, also when its 16-bit SID
+  // looks like one a wrap away. The first after command is found by its 16-bit SID among the
+  // next wrap of before commands (the after capture may start later); each later one is
+  // unwrapped against the last match (advanced by the time since, over a gap of more than
+  // half a wrap). The before commands not yet matched wait in order, and are read only as far
+  // as the after SID could still come, plus a margin for a before capture that reordered
+  // some; those passed over are remembered (one wrap of them), so a command that arrives
   // late in the after capture is taken back from the discards. Only commands count: a
   // duplicate (one command captured twice) is skipped on either side.
+  constexpr std::uint64_t kReorderMargin = 64;
   std::deque<std::uint64_t> waiting;  // extended SIDs of unmatched before commands, in order
   WaitingBySid waiting_set, passed;   // the same as a set; the discarded ones
-  std::optional<std::uint64_t> before_highest, after_reference;
+  std::optional<std::uint64_t> before_highest, last_match;
+  std::uint64_t last_match_ns = 0;
   bool before_done = false;
   std::uint64_t discarded = 0, not_in_before = 0;
+  auto pass_over = [&]() {
+    const std::uint64_t sid = waiting.front();
+    waiting.pop_front();
+    waiting_set.erase(sid);
+    waiting_set.forget_below(one_wrap_below(sid));  // keeps the sets about two wraps wide
+    passed.put(sid, 0);
+    passed.forget_below(one_wrap_below(sid));
+    ++discarded;
+  };
   auto pull = [&]() {
     CapturedFrame f;
     while (before.next(f)) {
@@ -300,6 +314,7 @@ void Analyzer::add_capture_pair(FrameSource& before, const std::filesystem::path
       if (!is_new_command(r)) continue;
       const std::uint64_t extended = extend_sid(before_highest.value_or(kExtendedSidOrigin), r.sid);
       if (!before_highest || extended > *before_highest) before_highest = extended;
+      if (waiting.size() == kSidSpace) pass_over();  // a wrap behind the after stream: discarded
       waiting.push_back(extended);
       waiting_set.put(extended, 0);
       return true;
@@ -307,39 +322,36 @@ void Analyzer::add_capture_pair(FrameSource& before, const std::filesystem::path
     before_done = true;
     return false;
   };
-  auto behind_by_a_wrap = [](std::uint64_t sid) { return sid > kSidSpace ? sid - kSidSpace : 0; };
-  auto pass_over = [&]() {
-    const std::uint64_t sid = waiting.front();
-    waiting.pop_front();
-    waiting_set.erase(sid);
-    waiting_set.forget_below(behind_by_a_wrap(sid));  // keeps the sets about two wraps wide
-    passed.put(sid, 0);
-    passed.forget_below(behind_by_a_wrap(sid));
-    ++discarded;
+  // The extended SID of the first after command: the first waiting or coming before command
+  // with its 16-bit SID, within a wrap.
+  auto first_match = [&](std::uint16_t sid) -> std::optional<std::uint64_t> {
+    for (std::size_t i = 0;; ++i) {
+      if (i == waiting.size() && (i == kSidSpace || !pull())) return std::nullopt;
+      if (static_cast<std::uint16_t>(waiting[i]) == sid) return waiting[i];
+    }
   };
 
   CapturedFrame f;
   while (after.next(f)) {
     FrameResult r = process_frame(a, a_index, f, config_, *shared_, frame_sink_, progress_sink_);
     if (!is_new_command(r)) continue;
-    if (!after_reference) {
-      if (waiting.empty()) pull();
-      if (waiting.empty()) {
-        ++not_in_before;
-        continue;
-      }
-      after_reference = waiting.front();
+    std::optional<std::uint64_t> sid;
+    if (!last_match) {
+      sid = first_match(r.sid);
+    } else {
+      const std::uint64_t elapsed = f.timestamp_ns > last_match_ns ? f.timestamp_ns - last_match_ns : 0;
+      sid = extend_sid(reference_after(*last_match, elapsed, config_.nominal_period_ns), r.sid);
+      while (!waiting_set.at(*sid) && !before_done && before_highest < *sid + kReorderMargin) pull();
     }
-    const std::uint64_t sid = extend_sid(*after_reference, r.sid);
-    // The before stream is read only as far as this SID could still come in it.
-    while (!waiting_set.at(sid) && !before_done && before_highest < sid && waiting.size() < kSidSpace) pull();
-    if (waiting_set.at(sid)) {
-      while (waiting.front() != sid) pass_over();
+    if (sid && waiting_set.at(*sid)) {
+      while (waiting.front() != *sid) pass_over();
       waiting.pop_front();
-      waiting_set.erase(sid);
-      after_reference = sid;
-    } else if (passed.at(sid)) {
-      passed.erase(sid);  // late: it was passed, not discarded
+      waiting_set.erase(*sid);
+      waiting_set.forget_below(one_wrap_below(*sid));
+      last_match = sid;
+      last_match_ns = f.timestamp_ns;
+    } else if (sid && passed.at(*sid)) {
+      passed.erase(*sid);  // late: it was passed, not discarded
       --discarded;
     } else {
       ++not_in_before;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <map>
 
 #include "bytes.h"
@@ -70,43 +71,62 @@ std::string describe(const Readings& r) {
 
 }  // namespace
 
-FsrCellCount infer_fsr_cells(std::span<const PrefetchedSource* const> captures, const std::vector<std::uint16_t>& udp_ports) {
-  std::map<Readings, std::uint64_t> seen;  // the readings, with how many frames had them
+FsrCellCount infer_fsr_cells(std::span<const PrefetchedSource* const> captures, const std::vector<std::uint16_t>& udp_ports,
+                             unsigned default_cells) {
+  // The readings of each capture's frames, with how many frames had them.
+  std::vector<std::pair<std::string, std::map<Readings, std::uint64_t>>> seen;
+  FsrCellCount out;
   for (const PrefetchedSource* c : captures) {
+    std::map<Readings, std::uint64_t> readings;
     for (const auto& h : c->ahead()) {
       UdpFrameView v;
       if (parse_udp_frame(h.bytes, v) != FrameStatus::ok) continue;
       if (std::find(udp_ports.begin(), udp_ports.end(), v.dst_port) == udp_ports.end()) continue;
       const Readings r = readings_of(std::span(h.bytes).subspan(v.payload_offset, v.payload_length));
-      if (r.plain || r.with_telemetry) ++seen[r];
+      if (!r.plain && !r.with_telemetry) continue;
+      ++readings[r];
+      ++out.frames;
     }
+    if (!readings.empty()) seen.emplace_back(std::filesystem::path(c->name()).filename().string(), std::move(readings));
   }
-  FsrCellCount out;
   if (seen.empty()) return out;
-  // A count every frame fits; where a frame fits two, its telemetry reading is preferred.
-  std::map<unsigned, std::uint64_t> fits;
-  for (const auto& [r, n] : seen) {
-    out.frames += n;
-    if (r.plain) fits[*r.plain] += n;
-    if (r.with_telemetry && r.with_telemetry != r.plain) fits[*r.with_telemetry] += n;
-  }
-  std::vector<unsigned> all;
-  for (const auto& [cells, n] : fits)
-    if (n == out.frames) all.push_back(cells);
-  if (all.size() == 1) {
-    out.cells = all.front();
+  // How many frames each count fits; a frame that fits two counts its telemetry reading
+  // (ranked first on a tie).
+  std::map<unsigned, std::uint64_t> fits, fits_with_telemetry;
+  for (const auto& [file, readings] : seen)
+    for (const auto& [r, n] : readings) {
+      if (r.plain) fits[*r.plain] += n;
+      if (r.with_telemetry && r.with_telemetry != r.plain) {
+        fits[*r.with_telemetry] += n;
+        fits_with_telemetry[*r.with_telemetry] += n;
+      }
+    }
+  if (fits[default_cells] == out.frames) {
+    out.cells = default_cells;  // nothing to infer: the default reads every frame
+    out.inferred = false;
     return out;
   }
-  if (all.size() == 2) {
-    // Every frame fits both counts: the telemetry reading, where every frame has the same.
-    const auto& first = seen.begin()->first.with_telemetry;
-    if (first && std::all_of(seen.begin(), seen.end(), [&](const auto& e) { return e.first.with_telemetry == first; })) {
-      out.cells = *first;
-      return out;
-    }
+  std::vector<std::pair<unsigned, std::uint64_t>> ranked(fits.begin(), fits.end());
+  std::stable_sort(ranked.begin(), ranked.end(), [&](const auto& a, const auto& b) {
+    if (a.second != b.second) return a.second > b.second;
+    return fits_with_telemetry[a.first] > fits_with_telemetry[b.first];
+  });
+  // A count is taken where it reads all but a stray frame in a hundred: the rest stay
+  // bad_payload_length in the report. Two arrays mixed in a capture are refused.
+  const bool clear = ranked.front().second * 100 >= out.frames * 99 &&
+                     (ranked.size() == 1 || ranked[1].second < ranked.front().second ||
+                      fits_with_telemetry[ranked[1].first] < fits_with_telemetry[ranked.front().first]);
+  if (clear) {
+    out.cells = ranked.front().first;
+    out.inferred = true;
+    return out;
   }
   std::string counts;
-  for (const auto& [r, n] : seen) counts += fmt::format("{}{} fit {}", counts.empty() ? "" : "; ", n, describe(r));
+  for (const auto& [file, readings] : seen) {
+    std::string of_file;
+    for (const auto& [r, n] : readings) of_file += fmt::format("{}{} fit {}", of_file.empty() ? "" : ", ", n, describe(r));
+    counts += fmt::format("{}{}: {}", counts.empty() ? "" : "; ", file, of_file);
+  }
   std::string ports;
   for (auto p : udp_ports) ports += fmt::format("{}{}", ports.empty() ? "" : ",", p);
   throw InputError(fmt::format("the EdgeP4 frames (UDP destination port {}) do not tell one FSR cell count: {}; give "

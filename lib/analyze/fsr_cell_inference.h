@@ -3,9 +3,10 @@
 // coordinate_metadata (11 fields + one per cell, 16 bits each), followed by the 24-byte
 // telemetry header where a switch added it, so its length tells the count once it is known
 // whether telemetry is there: it is where the last 24 bytes read as a telemetry header of
-// this version (its flags' top nibble). When both readings fit every frame, the telemetry
-// one is taken; a payload whose last cell happens to look like those flags in every frame
-// is not a capture anyone has.
+// this version (its flags' top nibble). The default count is kept wherever it reads every
+// frame, so a capture the default reads is analyzed as before; otherwise, when both readings
+// fit, the telemetry one is taken: a payload whose last cell looks like those flags in every
+// frame is not a capture anyone has.
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -42,11 +43,14 @@ class PrefetchedSource : public FrameSource {
 
 struct FsrCellCount {
   std::optional<unsigned> cells;  // nullopt: no EdgeP4 frame (by UDP port) to tell it
-  std::uint64_t frames = 0;       // the frames it was told by
+  bool inferred = false;          // other than the default, which does not read them
+  std::uint64_t frames = 0;       // the frames looked at
 };
 
-// InputError naming the counts the frames would fit when they do not agree on one.
+// The default where it reads every frame; else the count that reads all but at most 1 %
+// of them (a frame fitting two counts prefers its telemetry reading); else an InputError
+// naming, per capture, the counts its frames would fit.
 FsrCellCount infer_fsr_cells(std::span<const PrefetchedSource* const> captures,
-                             const std::vector<std::uint16_t>& udp_ports);
+                             const std::vector<std::uint16_t>& udp_ports, unsigned default_cells);
 
 }  // namespace edgep4

@@ -89,9 +89,7 @@ std::uint64_t LoopMatcher::unwrap(Kind& kind, const Kind& other, bool dense, std
     // timeline wherever it is known.
     reference = other.timeline.estimate_at(capture_ns, period_ns_);
   } else if (kind.highest) {
-    // Advanced by the time since, so a gap of more than half a wrap lands on the right wrap.
-    const std::uint64_t elapsed = capture_ns > kind.highest_ns ? capture_ns - kind.highest_ns : 0;
-    reference = *kind.highest + (period_ns_ ? elapsed / period_ns_ : 0);
+    reference = reference_after(*kind.highest, capture_ns > kind.highest_ns ? capture_ns - kind.highest_ns : 0, period_ns_);
   } else if (!other.timeline.empty()) {
     reference = other.timeline.estimate_at(capture_ns, period_ns_);
   }
@@ -112,7 +110,7 @@ void LoopMatcher::record_match(std::uint64_t delay_ns) {
 void LoopMatcher::feedback(std::uint16_t sid, std::uint64_t capture_ns) {
   ++feedback_;
   const std::uint64_t extended = unwrap(feedback_sids_, correction_sids_, true, sid, capture_ns);
-  corrections_waiting_.forget_below(extended > kSidSpace ? extended - kSidSpace : 0);
+  corrections_waiting_.forget_below(one_wrap_below(extended));
   if (auto correction_ns = corrections_waiting_.at(extended); correction_ns && *correction_ns >= capture_ns) {
     corrections_waiting_.erase(extended);
     record_match(*correction_ns - capture_ns);
@@ -124,7 +122,7 @@ void LoopMatcher::feedback(std::uint16_t sid, std::uint64_t capture_ns) {
 void LoopMatcher::correction(std::uint16_t sid, std::uint64_t capture_ns) {
   ++corrections_;
   const std::uint64_t extended = unwrap(correction_sids_, feedback_sids_, false, sid, capture_ns);
-  feedback_waiting_.forget_below(extended > kSidSpace ? extended - kSidSpace : 0);
+  feedback_waiting_.forget_below(one_wrap_below(extended));
   if (auto feedback_ns = feedback_waiting_.at(extended); feedback_ns && *feedback_ns <= capture_ns) {
     feedback_waiting_.erase(extended);
     record_match(capture_ns - *feedback_ns);

@@ -17,7 +17,7 @@ SidArrival SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns)
     first_sid_ = sid;
     extended = kExtendedSidOrigin + sid;
     first_extended_ = highest_extended_ = extended;
-    first_ns_ = highest_ns_ = capture_ns;
+    first_ns_ = capture_ns;
     seen_->set(sid);
   } else {
     extended = extend_sid(highest_extended_, sid);
@@ -27,7 +27,6 @@ SidArrival SequenceTracker::observe(std::uint16_t sid, std::uint64_t capture_ns)
       for (std::uint64_t e = highest_extended_ + 1; e < extended; ++e) seen_->reset(e % kSidSpace);
       missing_ += static_cast<std::uint64_t>(delta - 1);
       highest_extended_ = extended;
-      highest_ns_ = capture_ns;
       seen_->set(sid);
     } else if (delta == 0 || seen_->test(sid)) {
       ++duplicates_;
@@ -66,6 +65,13 @@ void SequenceTracker::record_timing(std::uint64_t extended, std::uint64_t captur
   interarrival_.record(delta_r > 0 ? static_cast<std::uint64_t>(delta_r) : 0);
   const std::int64_t transit_change = delta_r - delta_s;
   jitter_ns_ += (std::fabs(static_cast<double>(transit_change)) - jitter_ns_) / 16.0;
+  // The stream's own period from in-order steps over a few SIDs: a jump (a sender restart, a
+  // stray frame with a SID far ahead) says nothing about the rate.
+  constexpr std::int64_t kLongestStep = 16;
+  if (delta_sids > 0 && delta_sids <= kLongestStep && delta_r > 0) {
+    step_ns_ += static_cast<std::uint64_t>(delta_r);
+    step_sids_ += static_cast<std::uint64_t>(delta_sids);
+  }
   if (const double period = measured_period_ns(); period > 0) {
     const double own_change = static_cast<double>(delta_r) - static_cast<double>(delta_sids) * period;
     own_jitter_ns_ += (std::fabs(own_change) - own_jitter_ns_) / 16.0;
@@ -73,14 +79,13 @@ void SequenceTracker::record_timing(std::uint64_t extended, std::uint64_t captur
 }
 
 double SequenceTracker::measured_period_ns() const {
-  if (highest_extended_ <= first_extended_ || highest_ns_ < first_ns_) return 0;
-  return static_cast<double>(highest_ns_ - first_ns_) / static_cast<double>(highest_extended_ - first_extended_);
+  return step_sids_ == 0 ? 0 : static_cast<double>(step_ns_) / static_cast<double>(step_sids_);
 }
 
 bool SequenceTracker::period_fits() const {
   // A slope over a few SIDs says little: a short stream keeps the nominal period.
   constexpr std::uint64_t kSidsForASlope = 64;
-  if (highest_extended_ - first_extended_ < kSidsForASlope) return true;
+  if (step_sids_ < kSidsForASlope) return true;
   const double measured = measured_period_ns();
   return std::fabs(measured - static_cast<double>(period_ns_)) <= 0.01 * static_cast<double>(period_ns_);
 }

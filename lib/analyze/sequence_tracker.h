@@ -51,10 +51,10 @@ class SequenceTracker {
   std::uint64_t last_ns() const { return last_ns_; }
   double jitter_ns() const { return period_fits() ? jitter_ns_ : own_jitter_ns_; }
   std::uint64_t nominal_period_ns() const { return period_ns_; }
-  // The stream's own period: capture time from its first frame to its highest SID over the
-  // SIDs between (0 before the SIDs advance).
+  // The stream's own period: the time its in-order steps of up to 16 SIDs took over the
+  // SIDs they advanced (0 before there is one).
   double measured_period_ns() const;
-  // The SIDs advance at the nominal period (within 1 %), or have advanced by fewer than 64.
+  // The SIDs advance at the nominal period (within 1 %), or such steps advanced fewer than 64.
   bool period_fits() const;
   const LogLinearHistogram& interarrival_ns() const { return interarrival_; }
 
@@ -71,7 +71,7 @@ class SequenceTracker {
   bool have_previous_ = false;
   std::uint64_t previous_extended_ = 0;  // of the previous packet in arrival order
   std::uint64_t previous_ns_ = 0;
-  std::uint64_t highest_ns_ = 0;         // capture time of the highest SID
+  std::uint64_t step_ns_ = 0, step_sids_ = 0;  // in-order steps of at most 16 SIDs
   double jitter_ns_ = 0;                  // sender clock = SID x nominal period
   double own_jitter_ns_ = 0;              // sender clock = SID x measured period
   LogLinearHistogram interarrival_;

@@ -1,5 +1,6 @@
 #include "interrupt_cleanup.h"
 
+#include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -17,16 +18,38 @@ struct Entry {
 };
 
 // Touched by the handler, so it only ever changes with the handled signals blocked: the
-// handler sees the vector either before or after a change, never halfway. EdgeP4 writes
-// its outputs from one thread, which is what makes blocking on that thread sufficient.
+// handler sees the vector either before or after a change, never halfway. Blocking on the
+// changing thread is enough because every other thread EdgeP4 starts has them blocked
+// for good (HandledSignalsBlocked around its start), so no signal is taken there.
 std::vector<Entry>& entries() {
   static std::vector<Entry> list;
   return list;
 }
 
 constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGXFSZ};
+}  // namespace
+
+HandledSignalsBlocked::HandledSignalsBlocked() {
+  sigset_t set;
+  sigemptyset(&set);
+  for (int s : kSignals) sigaddset(&set, s);
+  pthread_sigmask(SIG_BLOCK, &set, &previous_);
+}
+HandledSignalsBlocked::~HandledSignalsBlocked() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
+
+namespace {
+
+// The thread that registers paths (the main one): only it may walk the registry, because
+// only it blocks the signals while changing it.
+pthread_t registering_thread;
 
 void remove_registered(int sig) {
+  // A signal the kernel gave another thread (gRPC's, say; EdgeP4's own block them) is
+  // passed on; it waits there while a change of the registry has them blocked.
+  if (!pthread_equal(pthread_self(), registering_thread)) {
+    ::pthread_kill(registering_thread, sig);
+    return;
+  }
   const std::vector<Entry>& list = entries();
   for (std::size_t i = list.size(); i-- > 0;) {
     if (!list[i].live) continue;
@@ -39,26 +62,13 @@ void remove_registered(int sig) {
   ::raise(sig);
 }
 
-class BlockedSignals {
- public:
-  BlockedSignals() {
-    sigset_t set;
-    sigemptyset(&set);
-    for (int s : kSignals) sigaddset(&set, s);
-    pthread_sigmask(SIG_BLOCK, &set, &previous_);
-  }
-  ~BlockedSignals() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
-
- private:
-  sigset_t previous_;
-};
-
 // Installed on first use, and only over the default action: a signal the caller ignores
 // (nohup, a test that ignores SIGXFSZ) stays ignored.
 void install_handlers_once() {
   static bool installed = false;
   if (installed) return;
   installed = true;
+  registering_thread = pthread_self();
   for (int s : kSignals) {
     struct sigaction current {};
     if (sigaction(s, nullptr, &current) != 0 || current.sa_handler != SIG_DFL) continue;
@@ -73,7 +83,7 @@ void install_handlers_once() {
 }  // namespace
 
 InterruptCleanup::InterruptCleanup(std::filesystem::path path, Kind kind) {
-  BlockedSignals blocked;
+  HandledSignalsBlocked blocked;
   install_handlers_once();
   auto& list = entries();
   // Reuse the tail once every registration in it has ended, so a long run that writes
@@ -84,7 +94,7 @@ InterruptCleanup::InterruptCleanup(std::filesystem::path path, Kind kind) {
 }
 
 InterruptCleanup::~InterruptCleanup() {
-  BlockedSignals blocked;
+  HandledSignalsBlocked blocked;
   entries()[slot_].live = false;
 }
 

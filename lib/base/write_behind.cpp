@@ -4,6 +4,8 @@
 
 #include <cerrno>
 
+#include "interrupt_cleanup.h"
+
 namespace edgep4 {
 
 WriteBehind::WriteBehind(int fd, bool background, bool hash) : fd_(fd), background_(background) {
@@ -16,6 +18,9 @@ void WriteBehind::stop() {
   {
     std::lock_guard lock(mutex_);
     closing_ = true;
+    queued_.clear();  // after drain() there is nothing; on an exception nothing more is wanted
+    queued_bytes_ = 0;
+    sync_wanted_ = false;
   }
   changed_.notify_all();
   if (writer_) writer_->join();
@@ -28,6 +33,7 @@ void WriteBehind::record_error(int error) {
   if (error == 0 || error_ != 0) return;
   error_ = error;
   queued_.clear();  // nothing after a failed write may land in the file
+  queued_bytes_ = 0;
 }
 
 int WriteBehind::write_out(const std::string& chunk) {
@@ -52,15 +58,22 @@ int WriteBehind::hand_over(std::string& chunk) {
     return error_;
   }
   if (!writer_) {
+    // The threads must never take a handled signal (interrupt_cleanup.h); with SIGXFSZ
+    // blocked, a write past the file-size limit fails with EFBIG and is reported.
+    HandledSignalsBlocked blocked;
     writer_.emplace([this] { write_loop(); });
     syncer_.emplace([this] { sync_loop(); });
   }
   int error = 0;
   {
     std::unique_lock lock(mutex_);
-    changed_.wait(lock, [this] { return queued_.size() < kQueued || error_ != 0; });
+    const std::size_t size = chunk.size();
+    changed_.wait(lock, [&] { return queued_.empty() || queued_bytes_ + size <= kQueuedBytes || error_ != 0; });
     error = error_;
-    if (error == 0) queued_.push_back(std::move(chunk));
+    if (error == 0) {
+      queued_.push_back(std::move(chunk));
+      queued_bytes_ += size;
+    }
     chunk = std::string();
     if (!recycled_.empty()) {
       chunk.swap(recycled_.back());
@@ -78,6 +91,7 @@ void WriteBehind::write_loop() {
     if (queued_.empty()) return;
     std::string chunk = std::move(queued_.front());
     queued_.pop_front();
+    queued_bytes_ -= chunk.size();
     writing_ = true;
     lock.unlock();
     changed_.notify_all();

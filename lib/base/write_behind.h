@@ -44,7 +44,7 @@ class WriteBehind {
  private:
   static constexpr std::uint64_t kBehindFrom = 4u << 20;  // bytes written inline first
   static constexpr std::uint64_t kSyncEvery = 16u << 20;
-  static constexpr std::size_t kQueued = 16;              // chunks waiting, at most
+  static constexpr std::size_t kQueuedBytes = 4u << 20;   // waiting to be written, at most
   int write_out(const std::string& chunk);                // write(2) it all and hash it
   void write_loop();
   void sync_loop();
@@ -61,6 +61,7 @@ class WriteBehind {
   // Under mutex_:
   int error_ = 0;
   std::deque<std::string> queued_;
+  std::size_t queued_bytes_ = 0;
   std::vector<std::string> recycled_;
   bool writing_ = false, sync_wanted_ = false, syncing_ = false, closing_ = false;
 };

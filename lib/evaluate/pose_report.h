@@ -18,6 +18,8 @@ std::string render_pose_sweep_html(const PoseSweep& sweep, const PoseSweepSummar
 
 // "-85 .. 85 deg step 1 (171)", or the values when they are not evenly spaced.
 std::string describe_values(const std::vector<double>& values, const std::string& unit);
+// "35.2 %" for a share of 0.352: every view prints shares alike.
+std::string format_share(double share);
 // "-25 .. -15, 15 .. 25 deg", or "none".
 std::string describe_ranges(const std::vector<std::pair<double, double>>& ranges);
 

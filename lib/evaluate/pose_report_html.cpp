@@ -12,7 +12,6 @@ const std::string kCorrectColor = "#2ca02c", kGripOkColor = "#d62728", kGripUnce
 
 std::string cell(const std::string& s) { return "<td>" + html_escape(s) + "</td>"; }
 std::string num(const std::string& s) { return "<td class=\"n\">" + html_escape(s) + "</td>"; }
-std::string percent(double share) { return fmt::format("{:.1f} %", share * 100); }
 std::string percent_label(double v) { return fmt::format("{:g} %", v); }
 
 SvgSeries share_series(const PoseSweepSummary& s, PoseOutcome o, const std::string& color) {
@@ -81,12 +80,12 @@ std::string render_pose_sweep_html(const PoseSweep& sweep, const PoseSweepSummar
 
   h += "<h2>Summary</h2>\n<table>\n";
   auto row = [&h](const std::string& what, const std::string& value) { h += "<tr>" + cell(what) + num(value) + "</tr>\n"; };
-  row(fmt::format("corrected, |tilt| ≥ {:g} deg", kDetectionFromDeg), percent(s.detection_rate));
+  row(fmt::format("corrected, |tilt| ≥ {:g} deg", kDetectionFromDeg), format_share(s.detection_rate));
   if (s.band_worst) {
     row(fmt::format("corrected, {:g} ≤ |tilt| ≤ {:g} deg", kBandFromDeg, kBandToDeg),
-        percent(s.band_detection_rate));
+        format_share(s.band_detection_rate));
     row("worst tilt in that band", fmt::format("{:g} deg: {}", s.band_worst->angle_deg,
-                                               percent(s.band_worst->share(PoseOutcome::correct))));
+                                               format_share(s.band_worst->share(PoseOutcome::correct))));
   }
   row(fmt::format("grip_ok with |tilt| ≥ {:g} deg", kFalseGripOkFromDeg),
       fmt::format("{} of {} frames", s.false_grip_ok_frames, s.tilted_frames));
@@ -103,7 +102,7 @@ std::string render_pose_sweep_html(const PoseSweep& sweep, const PoseSweepSummar
   h += "<th>residual p50 / max (deg)</th><th>translation p50 / max (mm)</th></tr>\n";
   for (const auto& r : s.by_angle) {
     h += "<tr>" + num(fmt::format("{:g}", r.angle_deg));
-    for (PoseOutcome o : kPoseOutcomes) h += num(percent(r.share(o)));
+    for (PoseOutcome o : kPoseOutcomes) h += num(format_share(r.share(o)));
     if (r.residual_deg.count)
       h += num(fmt::format("{:.1f} / {:.1f}", r.residual_deg.median, r.residual_deg.worst)) +
            num(fmt::format("{:.1f} / {:.1f}", r.translation_mm.median, r.translation_mm.worst));

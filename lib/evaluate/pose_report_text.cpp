@@ -32,9 +32,7 @@ std::string describe_ranges(const std::vector<std::pair<double, double>>& ranges
   return s + " deg";
 }
 
-namespace {
-std::string percent(double share) { return fmt::format("{:.1f} %", share * 100); }
-}  // namespace
+std::string format_share(double share) { return fmt::format("{:.1f} %", share * 100); }
 
 std::string render_pose_sweep_text(const PoseSweep& sweep, const PoseSweepSummary& s) {
   const Geometry& g = sweep.geometry;
@@ -58,7 +56,7 @@ std::string render_pose_sweep_text(const PoseSweep& sweep, const PoseSweepSummar
   fmt::format_to(w, "  {:>20}  {:>17}\n", "residual p50/max deg", "transl p50/max mm");
   for (const auto& row : s.by_angle) {
     fmt::format_to(w, "{:>9g}", row.angle_deg);
-    for (PoseOutcome o : kPoseOutcomes) fmt::format_to(w, "  {:>{}}", percent(row.share(o)), column_width(o));
+    for (PoseOutcome o : kPoseOutcomes) fmt::format_to(w, "  {:>{}}", format_share(row.share(o)), column_width(o));
     if (row.residual_deg.count)
       fmt::format_to(w, "  {:>20}  {:>17}\n",
                      fmt::format("{:.1f} / {:.1f}", row.residual_deg.median, row.residual_deg.worst),
@@ -66,11 +64,11 @@ std::string render_pose_sweep_text(const PoseSweep& sweep, const PoseSweepSummar
     else
       fmt::format_to(w, "  {:>20}  {:>17}\n", "-", "-");
   }
-  fmt::format_to(w, "\nCorrected, |tilt| >= {:g} deg: {}\n", kDetectionFromDeg, percent(s.detection_rate));
+  fmt::format_to(w, "\nCorrected, |tilt| >= {:g} deg: {}\n", kDetectionFromDeg, format_share(s.detection_rate));
   if (s.band_worst)
     fmt::format_to(w, "Corrected, {:g} <= |tilt| <= {:g} deg: {} (worst tilt {:g} deg: {})\n", kBandFromDeg,
-                   kBandToDeg, percent(s.band_detection_rate), s.band_worst->angle_deg,
-                   percent(s.band_worst->share(PoseOutcome::correct)));
+                   kBandToDeg, format_share(s.band_detection_rate), s.band_worst->angle_deg,
+                   format_share(s.band_worst->share(PoseOutcome::correct)));
   fmt::format_to(w, "Reported grip_ok with |tilt| >= {:g} deg: {} of {} frames\n", kFalseGripOkFromDeg,
                  s.false_grip_ok_frames, s.tilted_frames);
   if (s.residual_deg.count)

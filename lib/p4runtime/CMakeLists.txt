@@ -28,6 +28,8 @@ add_library(edgep4_p4runtime_proto STATIC ${generated})
 # Generated code: its headers are system headers to us, and its own warnings are protoc's.
 target_include_directories(edgep4_p4runtime_proto SYSTEM PUBLIC "${gen_dir}")
 target_compile_options(edgep4_p4runtime_proto PRIVATE -w)
+# Generated files define the same file-local names: they cannot share a translation unit.
+set_target_properties(edgep4_p4runtime_proto PROPERTIES UNITY_BUILD OFF)
 target_link_libraries(edgep4_p4runtime_proto PUBLIC PkgConfig::GRPCPP PkgConfig::PROTOBUF)
 
 edgep4_stage(p4runtime USES edgep4_p4runtime_proto edgep4_deploy edgep4_base)

@@ -8,6 +8,7 @@
 
 #include "google/rpc/code.pb.h"
 #include "google/rpc/status.pb.h"
+#include "interrupt_cleanup.h"
 
 namespace edgep4::p4rt {
 
@@ -93,6 +94,7 @@ Client::Client(const std::string& address, std::uint64_t device_id, ElectionId e
   // answers must not hang the tool, so the wait has the timeout and the stream is cancelled.
   std::promise<std::optional<p4::v1::MasterArbitrationUpdate>> first_answer;
   auto answer = first_answer.get_future();
+  HandledSignalsBlocked blocked;  // the reader never takes Ctrl-C (interrupt_cleanup.h)
   reader_ = std::thread([this, promise = std::move(first_answer)]() mutable {
     p4::v1::StreamMessageResponse response;
     bool answered = false;

@@ -16,7 +16,7 @@
 #include "wire_format.h"
 
 namespace edgep4::ebpf {
-using json = nlohmann::ordered_json;
+using OrderedJson = nlohmann::ordered_json;  // key order as written: stable files
 using wire::TaskKind;
 
 namespace {
@@ -86,20 +86,20 @@ std::string c_type(const MapField& f) {
   return fmt::format("__{}{}", f.is_signed ? "s" : "u", f.bytes * 8);
 }
 
-json field_json(const MapField& f) {
-  json j = {{"name", f.name}, {"offset", f.offset}, {"bytes", f.bytes}, {"signed", f.is_signed}};
+OrderedJson field_json(const MapField& f) {
+  OrderedJson j = {{"name", f.name}, {"offset", f.offset}, {"bytes", f.bytes}, {"signed", f.is_signed}};
   if (f.is_lock) j["lock"] = true;
   if (f.is_padding) j["padding"] = true;
   return j;
 }
 
-json fields_json(const std::vector<FieldValue>& values) {
-  json j = json::object();
+OrderedJson fields_json(const std::vector<FieldValue>& values) {
+  OrderedJson j = OrderedJson::object();
   for (const auto& v : values) j[v.field] = v.value;
   return j;
 }
 
-json entry_json(const MapEntry& e) { return {{"map", e.map}, {"key", fields_json(e.key)}, {"value", fields_json(e.value)}}; }
+OrderedJson entry_json(const MapEntry& e) { return {{"map", e.map}, {"key", fields_json(e.key)}, {"value", fields_json(e.value)}}; }
 
 std::int64_t pose_action_code(PoseAction a) { return static_cast<std::int64_t>(a); }
 
@@ -319,9 +319,9 @@ std::vector<FieldValue> decode_fields(std::span<const MapField> layout, std::spa
 }
 
 std::string render_maps_json(const TaskConfig& c, std::size_t pose_table_size) {
-  json maps = json::array();
+  OrderedJson maps = OrderedJson::array();
   for (const auto& m : map_layouts(c, pose_table_size)) {
-    json key = json::array(), value = json::array();
+    OrderedJson key = OrderedJson::array(), value = OrderedJson::array();
     for (const auto& f : m.key) key.push_back(field_json(f));
     for (const auto& f : m.value) value.push_back(field_json(f));
     maps.push_back({{"name", m.name},
@@ -334,7 +334,7 @@ std::string render_maps_json(const TaskConfig& c, std::size_t pose_table_size) {
                     {"filled_by", std::string(map_filler_name(m.filled_by))},
                     {"description", m.description}});
   }
-  json entries = json::array();
+  OrderedJson entries = OrderedJson::array();
   for (const auto& e : config_map_entries(c)) entries.push_back(entry_json(e));
   const TaskBinding* pose = first_pose_binding(c);
   const JsonRowSource pose_rows = pose ? pose_table_rows(pose->pose.table) : JsonRowSource{};
@@ -342,7 +342,7 @@ std::string render_maps_json(const TaskConfig& c, std::size_t pose_table_size) {
                             if (i < entries.size()) out += entries[i].dump();
                             else pose_rows.write_row(i - entries.size(), out);
                           }};
-  json out = {{"format", "edgep4.ebpf-maps/1"},
+  OrderedJson out = {{"format", "edgep4.ebpf-maps/1"},
               {"program", std::string(kProgramName)},
               {"source", std::string(kProgramFile)},
               {"object", std::string(kObjectFile)},

@@ -10,7 +10,7 @@
 
 namespace edgep4 {
 namespace nm = p4names;
-using json = nlohmann::ordered_json;
+using OrderedJson = nlohmann::ordered_json;  // key order as written: stable files
 using wire::TaskKind;
 
 namespace {
@@ -28,28 +28,28 @@ std::string rte_value(std::uint64_t v, bool is_port) {
   return is_port ? rte_port_name(static_cast<std::uint16_t>(v)) : std::to_string(v);
 }
 
-json rte_rule(const ConfigEntry& e) {
-  json action = {{"type", rte(e.action)}};
+OrderedJson rte_rule(const ConfigEntry& e) {
+  OrderedJson action = {{"type", rte(e.action)}};
   if (!e.params.empty()) {
-    json data = json::object();
+    OrderedJson data = OrderedJson::object();
     for (const auto& p : e.params) data[p.name] = {{"value", rte_value(p.value, p.is_port)}};
     action["data"] = data;
   }
   if (e.is_default) return {{"name", "default"}, {"action", action}};
-  json match = json::object();
+  OrderedJson match = OrderedJson::object();
   for (const auto& m : e.match)
     match[m.is_metadata ? nm::rte_metadata_field(m.field) : m.field] = {{"value", rte_value(m.value, m.is_port)}};
   return {{"name", e.rule_name}, {"match", match}, {"action", action}};
 }
 
-json bmv2_entry(const ConfigEntry& e) {
-  json params = json::object();
+OrderedJson bmv2_entry(const ConfigEntry& e) {
+  OrderedJson params = OrderedJson::object();
   for (const auto& p : e.params) params[p.name] = p.value;
-  json out = {{"table", bmv2(e.table)}, {"action_name", bmv2(e.action)}, {"action_params", params}};
+  OrderedJson out = {{"table", bmv2(e.table)}, {"action_name", bmv2(e.action)}, {"action_params", params}};
   if (e.is_default) {
     out["default_action"] = true;
   } else {
-    json match = json::object();
+    OrderedJson match = OrderedJson::object();
     for (const auto& m : e.match) match[m.is_metadata ? nm::bmv2_metadata_field(m.field) : m.field] = m.value;
     out["match"] = match;
   }
@@ -145,9 +145,9 @@ std::vector<ConfigEntry> task_config_entries(const TaskConfig& c, RenderTarget t
 }
 
 std::string render_rte_user_config(const TaskConfig& c) {
-  json tables = json::object();
+  OrderedJson tables = OrderedJson::object();
   for (const auto& e : task_config_entries(c, RenderTarget::agilio)) {
-    json& t = tables[rte(e.table)];
+    OrderedJson& t = tables[rte(e.table)];
     if (e.is_default) t["default_rule"] = rte_rule(e);
     else t["rules"].push_back(rte_rule(e));
   }
@@ -158,7 +158,7 @@ std::string render_rte_user_config(const TaskConfig& c) {
     rows.push_back(pose_table_rte_rules(pose->pose.table));
   }
 
-  json registers = json::array();
+  OrderedJson registers = OrderedJson::array();
   const std::size_t count = std::max<std::size_t>(c.bindings.size(), 1);
   for (std::string_view r : tremor_register_names(RenderTarget::agilio))
     // The RTE names a register by its bare P4 name, whatever control declares it (rtecli's
@@ -168,12 +168,12 @@ std::string render_rte_user_config(const TaskConfig& c) {
 
   // No multicast groups: the NFP clones to the port in clone_spec, never through a group
   // (generated pif_pkt_clone.c; groups are named mg<N> with N < 16 and serve replication).
-  json out = {{"tables", tables}, {"registers", {{"configs", registers}}}};
+  OrderedJson out = {{"tables", tables}, {"registers", {{"configs", registers}}}};
   return dump_json_rows(out, rows) + "\n";
 }
 
 std::string render_bmv2_runtime_json(const TaskConfig& c) {
-  json entries = json::array();
+  OrderedJson entries = OrderedJson::array();
   for (const auto& e : task_config_entries(c, RenderTarget::bmv2)) entries.push_back(bmv2_entry(e));
   // Then the pose table's entries, written as rows rather than built as JSON.
   const TaskBinding* pose = pose_binding(c);
@@ -182,10 +182,10 @@ std::string render_bmv2_runtime_json(const TaskConfig& c) {
                                       if (i < entries.size()) out += entries[i].dump();
                                       else pose_rows.write_row(i - entries.size(), out);
                                     }};
-  json sessions = json::array();
+  OrderedJson sessions = OrderedJson::array();
   for (const auto& s : clone_sessions(c))
     sessions.push_back({{"clone_session_id", s.id}, {"replicas", {{{"egress_port", s.port}, {"instance", 1}}}}});
-  json out = {{"target", "bmv2"},
+  OrderedJson out = {{"target", "bmv2"},
               {"p4info", "main.p4info.txt"},
               {"bmv2_json", "main.json"},
               {"table_entries", json_row_placeholder(0)},

@@ -9,6 +9,7 @@
 #include "identifier.h"
 #include "p4_names.h"
 #include "pose_table.h"
+#include "render_wire_data.h"
 #include "wire_format.h"
 
 namespace edgep4 {
@@ -20,8 +21,6 @@ namespace {
 
 // BMv2's egress_spec is bit<9> and 511 is simple_switch's drop port.
 constexpr unsigned kBmv2MaxPort = 510;
-
-std::string hex16(unsigned v) { return fmt::format("0x{:04X}", v); }
 
 std::string status_bits(wire::GripStatus s) {
   return hex16(static_cast<unsigned>(s) << wire::kGripStatusShift);

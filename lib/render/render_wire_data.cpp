@@ -12,11 +12,13 @@
 #include "wire_format.h"
 
 namespace edgep4 {
+
+std::string hex16(unsigned v) { return fmt::format("0x{:04X}", v); }
+
 namespace {
 using nlohmann::json;
 using namespace wire;
 
-std::string hex16(unsigned v) { return fmt::format("0x{:04X}", v); }
 
 std::string lua_type(unsigned bits, bool is_signed) { return fmt::format("{}int{}", is_signed ? "" : "u", bits); }
 

@@ -13,6 +13,9 @@ namespace edgep4 {
 // docs/render.md for the keys templates may use.
 nlohmann::json wire_template_data(unsigned fsr_cells, std::uint16_t udp_port);
 
+// "0x00FF": how templates spell 16-bit constants and masks.
+std::string hex16(unsigned v);
+
 // A Lua double-quoted string literal body for `text` (quotes, backslashes and control
 // characters escaped).
 std::string lua_string_body(std::string_view text);

@@ -18,6 +18,11 @@ struct SuppressionFigures {
 };
 SuppressionFigures suppression_figures(const TwinResult& result);
 
+// "tilted 30 deg, 2 mm", "straight", ...: how every view names a grip.
+std::string grip_text(const GripPose& grip);
+// A time after an event ("1.234 ms"), or "-" where it never came.
+std::string time_after_text(const std::optional<std::uint64_t>& ns);
+
 std::string render_twin_text(const Topology& topology, const TwinResult& result);
 nlohmann::json twin_to_json(const Topology& topology, const TwinResult& result);
 std::string render_twin_html(const Topology& topology, const TwinResult& result);

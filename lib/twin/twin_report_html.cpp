@@ -18,10 +18,6 @@ std::string td(const std::string& s, bool number = false) {
   return std::string(number ? "<td class=\"n\">" : "<td>") + html_escape(s) + "</td>";
 }
 
-std::string after(const std::optional<std::uint64_t>& ns) {
-  return ns ? format_duration_ns(static_cast<double>(*ns)) : "-";
-}
-
 // Tilt while no tool is held is not an angle: the plot shows it at 0 and the table says so.
 SvgSeries tilt_series(const TwinRun& r) {
   SvgSeries s{std::string(twin_variant_name(r.variant)), color_of(r.variant), {}};
@@ -52,12 +48,6 @@ SvgSeries corrections_series(const TwinRun& r) {
 
 SvgSeries traffic_series(const TwinRun& r) {
   return {std::string(twin_variant_name(r.variant)), color_of(r.variant), merged_bins(r.network_commands_per_bin, false)};
-}
-
-std::string grip_text(const GripPose& g) {
-  if (g.state != GripState::tilted) return std::string(grip_state_name(g.state));
-  return g.offset_mm != 0 ? fmt::format("tilted {:g} deg, {:g} mm", g.tilt_deg, g.offset_mm)
-                          : fmt::format("tilted {:g} deg", g.tilt_deg);
 }
 
 std::string loop_row(const std::string& name, const LogLinearHistogram& h) {
@@ -93,9 +83,9 @@ std::string render_twin_html(const Topology& t, const TwinResult& result) {
   h += "</tr>\n";
   for (std::size_t i = 0; i < edge.events.size(); ++i) {
     const EventOutcome& e = edge.events[i];
-    h += "<tr>" + td(fmt::format("{:.3f} s", e.event.at_s), true) + td(grip_text(e.event.grip)) + td(after(e.corrected_ns), true) +
-         td(after(e.straight_ns), true) + td(after(e.operator_told_ns), true);
-    if (base) h += td(after(base->events[i].corrected_ns), true) + td(after(base->events[i].straight_ns), true);
+    h += "<tr>" + td(fmt::format("{:.3f} s", e.event.at_s), true) + td(grip_text(e.event.grip)) + td(time_after_text(e.corrected_ns), true) +
+         td(time_after_text(e.straight_ns), true) + td(time_after_text(e.operator_told_ns), true);
+    if (base) h += td(time_after_text(base->events[i].corrected_ns), true) + td(time_after_text(base->events[i].straight_ns), true);
     h += "</tr>\n";
   }
   h += "</table>\n";

@@ -5,6 +5,17 @@
 
 namespace edgep4 {
 
+std::string grip_text(const GripPose& g) {
+  if (g.state == GripState::tilted)
+    return g.offset_mm != 0 ? fmt::format("tilted {:g} deg, {:g} mm", g.tilt_deg, g.offset_mm)
+                            : fmt::format("tilted {:g} deg", g.tilt_deg);
+  return std::string(grip_state_name(g.state));
+}
+
+std::string time_after_text(const std::optional<std::uint64_t>& ns) {
+  return ns ? format_duration_ns(static_cast<double>(*ns)) : "-";
+}
+
 double SuppressionFigures::reduction_percent() const {
   return without_frames ? 100.0 * (1.0 - static_cast<double>(with_frames) / static_cast<double>(without_frames)) : 0.0;
 }
@@ -29,17 +40,6 @@ std::string link_text(const LinkSpec& l) {
   if (l.loss > 0) s += fmt::format(", loss {:g} %", l.loss * 100);
   if (l.bandwidth_mbps > 0) s += fmt::format(", {:g} Mbit/s", l.bandwidth_mbps);
   return s;
-}
-
-std::string grip_text(const GripPose& g) {
-  if (g.state == GripState::tilted)
-    return g.offset_mm != 0 ? fmt::format("tilted {:g} deg, {:g} mm", g.tilt_deg, g.offset_mm)
-                            : fmt::format("tilted {:g} deg", g.tilt_deg);
-  return std::string(grip_state_name(g.state));
-}
-
-std::string after(const std::optional<std::uint64_t>& ns) {
-  return ns ? format_duration_ns(static_cast<double>(*ns)) : "-";
 }
 
 std::string distribution_line(const LogLinearHistogram& h) {
@@ -74,9 +74,9 @@ std::string render_twin_text(const Topology& topology, const TwinResult& result)
     for (std::size_t i = 0; i < edge.events.size(); ++i) {
       const EventOutcome& e = edge.events[i];
       fmt::format_to(out, "  {:>8}  {:<20}  {:>12}  {:>12}  {:>14}", fmt::format("{:.3f} s", e.event.at_s),
-                     grip_text(e.event.grip), after(e.corrected_ns), after(e.straight_ns), after(e.operator_told_ns));
+                     grip_text(e.event.grip), time_after_text(e.corrected_ns), time_after_text(e.straight_ns), time_after_text(e.operator_told_ns));
       if (base)
-        fmt::format_to(out, "  {:>12}  {:>12}", after(base->events[i].corrected_ns), after(base->events[i].straight_ns));
+        fmt::format_to(out, "  {:>12}  {:>12}", time_after_text(base->events[i].corrected_ns), time_after_text(base->events[i].straight_ns));
       s += "\n";
     }
   }

@@ -28,6 +28,18 @@ std::uint32_t load_ordered(const std::uint8_t* p, int bytes, bool big_endian) {
   return v;
 }
 
+// What a classic pcap file's magic says of its record times (A1B2C3D4: microseconds,
+// A1B23C4D: nanoseconds, in the writer's byte order); nullopt for anything else.
+enum class RecordTimes { microseconds, nanoseconds };
+std::optional<RecordTimes> classic_pcap_times(const std::uint8_t* magic) {
+  for (bool big : {false, true}) {
+    const std::uint32_t m = load_ordered(magic, 4, big);
+    if (m == 0xA1B2C3D4u) return RecordTimes::microseconds;
+    if (m == 0xA1B23C4Du) return RecordTimes::nanoseconds;
+  }
+  return std::nullopt;
+}
+
 // The link type as the file states it (a LINKTYPE_* number). libpcap hands out the
 // platform's DLT_* value instead, which differs for a few types: LINKTYPE_RAW (101) becomes
 // DLT_RAW, 12 on Linux and 14 on OpenBSD. A report names the number that is in the file.
@@ -40,9 +52,9 @@ std::optional<std::uint32_t> stated_link_type(const fs::path& file) {
   if (size < 24) return std::nullopt;
   // Classic pcap: magic A1B2C3D4 (us) or A1B23C4D (ns) in the writer's byte order; the
   // link type in the low 16 bits of the header's last field (the bits above are FCS flags).
-  for (bool big : {false, true}) {
-    const std::uint32_t magic = u32(0, big);
-    if (magic == 0xA1B2C3D4u || magic == 0xA1B23C4Du) return u32(20, big) & 0xFFFFu;
+  if (classic_pcap_times(head.data())) {
+    const std::uint32_t little = u32(0, false);
+    return u32(20, little != 0xA1B2C3D4u && little != 0xA1B23C4Du) & 0xFFFFu;
   }
   // pcapng: a section header block (0A0D0D0A, byte-order magic 1A2B3C4D at offset 8), then
   // blocks of type and total length; the first interface description block (type 1) holds
@@ -62,17 +74,14 @@ std::optional<std::uint32_t> stated_link_type(const fs::path& file) {
 
 namespace {
 
-bool is_classic_pcap(const fs::path& file) {
+// The magic of a regular file; nullopt for anything else (a pipe cannot be read twice).
+std::optional<RecordTimes> classic_pcap_file(const fs::path& file) {
   std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) return false;
+  if (!fs::is_regular_file(file, ec)) return std::nullopt;
   std::array<std::uint8_t, 4> magic{};
   std::ifstream in(file, std::ios::binary);
-  if (!in.read(reinterpret_cast<char*>(magic.data()), magic.size())) return false;
-  for (bool big : {false, true}) {
-    const std::uint32_t m = load_ordered(magic.data(), 4, big);
-    if (m == 0xA1B2C3D4u || m == 0xA1B23C4Du) return true;
-  }
-  return false;
+  if (!in.read(reinterpret_cast<char*>(magic.data()), magic.size())) return std::nullopt;
+  return classic_pcap_times(magic.data());
 }
 
 // The records of a classic pcap file, read in large blocks from its file descriptor.
@@ -84,21 +93,19 @@ bool is_classic_pcap(const fs::path& file) {
 // so a damaged file is reported the same whichever reader met it (tests/wire/pcap_reader_test.cpp).
 class ClassicRecords {
  public:
-  static constexpr std::size_t kBlock = 1 << 20;
+  // Reads start at 64 KiB and double up to 1 MiB: analyze opens every capture first and
+  // looks at the first frames of each, so many small captures must not cost 1 MiB each.
+  static constexpr std::size_t kFirstRead = 1 << 16, kBlock = 1 << 20;
   static constexpr std::uint32_t kHeaderBytes = 16;
   // libpcap's largest record for Ethernet (MAXIMUM_SNAPLEN); a larger one is damage.
   static constexpr std::uint32_t kLargestRecord = 262144;
 
-  ClassicRecords(const fs::path& file, pcap_t* opened) : buffer_(kBlock) {
+  // `times`: what the magic says; the reader scales microseconds up, as
+  // pcap_open_offline_with_tstamp_precision(NANO) does.
+  ClassicRecords(const fs::path& file, pcap_t* opened, RecordTimes times)
+      : microseconds_(times == RecordTimes::microseconds) {
     swapped_ = pcap_is_swapped(opened) == 1;
     snapshot_ = static_cast<std::uint32_t>(pcap_snapshot(opened));
-    // pcap_open_offline_with_tstamp_precision(NANO) scales a microsecond file up; the magic
-    // says which the file holds.
-    std::array<std::uint8_t, 4> magic{};
-    std::ifstream in(file, std::ios::binary);
-    in.read(reinterpret_cast<char*>(magic.data()), magic.size());
-    const std::uint32_t m = load_ordered(magic.data(), 4, false);
-    microseconds_ = m == 0xA1B2C3D4u || m == 0xD4C3B2A1u;
     // Files before version 2.3 wrote caplen and len the other way round (libpcap's
     // lengths_swapped); 2.3 may have either.
     const int major = pcap_major_version(opened), minor = pcap_minor_version(opened);
@@ -128,11 +135,15 @@ class ClassicRecords {
   // `why` gets libpcap's words for a damaged record.
   Outcome next(Record& r, std::string& why) {
     if (available(kHeaderBytes) < kHeaderBytes) {
-      if (end_ == pos_) return Outcome::end;
+      if (end_ == pos_) {
+        buffer_.reset();  // the file is done; its frames are, too
+        capacity_ = pos_ = end_ = 0;
+        return Outcome::end;
+      }
       why = fmt::format("truncated dump file; tried to read {} header bytes, only got {}", kHeaderBytes, end_ - pos_);
       return Outcome::damaged;
     }
-    const std::uint8_t* h = buffer_.data() + pos_;
+    const std::uint8_t* h = buffer_.get() + pos_;
     auto u32 = [&](int at) { return load_ordered(h + at, 4, swapped_); };
     // Both unsigned, as the format defines them. (libpcap 1.10 sign-extends the seconds of
     // a file in this host's byte order only, which made a time past 2038 negative.)
@@ -159,7 +170,7 @@ class ClassicRecords {
     r.timestamp_ns = seconds * 1000000000ull + fraction;
     r.caplen = caplen;
     r.len = len;
-    r.data = buffer_.data() + pos_;
+    r.data = buffer_.get() + pos_;
     pos_ += caplen;
     return caplen > snapshot_ ? Outcome::longer_than_snaplen : Outcome::record;
   }
@@ -171,11 +182,22 @@ class ClassicRecords {
   // many there are.
   std::size_t available(std::size_t wanted) {
     if (end_ - pos_ >= wanted || eof_) return end_ - pos_;
-    std::memmove(buffer_.data(), buffer_.data() + pos_, end_ - pos_);
-    end_ -= pos_;
+    const std::size_t tail = end_ - pos_;
+    if (tail + wanted > capacity_ || capacity_ < kBlock) {
+      // Grow (uninitialised: read() fills it) while reads are small, and always where a
+      // record would not fit.
+      const std::size_t capacity = std::max({capacity_ ? std::min(2 * capacity_, kBlock) : kFirstRead, tail + wanted});
+      auto bigger = std::make_unique_for_overwrite<std::uint8_t[]>(capacity);
+      if (tail) std::memcpy(bigger.get(), buffer_.get() + pos_, tail);
+      buffer_ = std::move(bigger);
+      capacity_ = capacity;
+    } else if (tail) {
+      std::memmove(buffer_.get(), buffer_.get() + pos_, tail);
+    }
+    end_ = tail;
     pos_ = 0;
     while (end_ < wanted && !eof_) {
-      const ssize_t n = ::read(fd_, buffer_.data() + end_, buffer_.size() - end_);
+      const ssize_t n = ::read(fd_, buffer_.get() + end_, capacity_ - end_);
       if (n < 0 && errno == EINTR) continue;
       if (n < 0) throw InputError(fmt::format("error reading dump file: {}", std::strerror(errno)));
       if (n == 0) eof_ = true;
@@ -185,8 +207,8 @@ class ClassicRecords {
   }
 
   int fd_ = -1;
-  std::vector<std::uint8_t> buffer_;
-  std::size_t pos_ = 0, end_ = 0;
+  std::unique_ptr<std::uint8_t[]> buffer_;
+  std::size_t capacity_ = 0, pos_ = 0, end_ = 0;
   bool eof_ = false;
   bool swapped_ = false, microseconds_ = false;
   Lengths lengths_ = Lengths::in_order;
@@ -219,8 +241,8 @@ PcapReader::PcapReader(const fs::path& file, Backend backend)
     throw InputError(fmt::format("{}: unsupported link type {} ({}); only Ethernet captures are supported", name_,
                                  stated, lname ? lname : "unknown"));
   }
-  if (backend == Backend::automatic && is_classic_pcap(file)) {
-    impl_->classic = std::make_unique<ClassicRecords>(file, impl_->handle);
+  if (const auto times = classic_pcap_file(file); times && backend == Backend::automatic) {
+    impl_->classic = std::make_unique<ClassicRecords>(file, impl_->handle, *times);
     pcap_close(impl_->handle);
     impl_->handle = nullptr;
   }
@@ -293,24 +315,22 @@ namespace {
 constexpr std::uint32_t kPcapNanosecondMagic = 0xa1b23c4d;
 constexpr std::uint32_t kPcapSnaplen = 65535;
 
-void put_le32(std::string& out, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
-}
-void put_le16(std::string& out, std::uint16_t v) {
-  out.push_back(static_cast<char>(v & 0xff));
-  out.push_back(static_cast<char>(v >> 8));
+// Little-endian fields into `at`; returns the next position.
+std::uint8_t* put_le(std::uint8_t* at, std::uint32_t v, int bytes) {
+  for (int i = 0; i < bytes; ++i) *at++ = static_cast<std::uint8_t>(v >> (8 * i));
+  return at;
 }
 
 void write_file_header(OutputFile& file) {
-  std::string h;
-  put_le32(h, kPcapNanosecondMagic);
-  put_le16(h, 2);  // version 2.4
-  put_le16(h, 4);
-  put_le32(h, 0);  // thiszone
-  put_le32(h, 0);  // sigfigs
-  put_le32(h, kPcapSnaplen);
-  put_le32(h, kLinkTypeEthernet);
-  file.write(h);
+  std::array<std::uint8_t, 24> h{};
+  std::uint8_t* at = put_le(h.data(), kPcapNanosecondMagic, 4);
+  at = put_le(at, 2, 2);  // version 2.4
+  at = put_le(at, 4, 2);
+  at = put_le(at, 0, 4);  // thiszone
+  at = put_le(at, 0, 4);  // sigfigs
+  at = put_le(at, kPcapSnaplen, 4);
+  put_le(at, kLinkTypeEthernet, 4);
+  file.write(std::span<const std::uint8_t>(h));
 }
 }  // namespace
 
@@ -330,12 +350,10 @@ void PcapWriter::write(std::uint64_t timestamp_ns, std::span<const std::uint8_t>
                                    impl_->file->path().string(), frame.size(), kPcapSnaplen));
   // On the stack: a per-frame std::string of 16 bytes is one allocation per frame.
   std::array<std::uint8_t, 16> h{};
-  const std::array<std::uint32_t, 4> fields = {static_cast<std::uint32_t>(timestamp_ns / 1000000000ull),
-                                               static_cast<std::uint32_t>(timestamp_ns % 1000000000ull),
-                                               static_cast<std::uint32_t>(frame.size()),
-                                               static_cast<std::uint32_t>(frame.size())};
-  for (std::size_t f = 0; f < fields.size(); ++f)
-    for (std::size_t i = 0; i < 4; ++i) h[4 * f + i] = static_cast<std::uint8_t>(fields[f] >> (8 * i));
+  std::uint8_t* at = put_le(h.data(), static_cast<std::uint32_t>(timestamp_ns / 1000000000ull), 4);
+  at = put_le(at, static_cast<std::uint32_t>(timestamp_ns % 1000000000ull), 4);
+  at = put_le(at, static_cast<std::uint32_t>(frame.size()), 4);  // caplen
+  put_le(at, static_cast<std::uint32_t>(frame.size()), 4);        // len
   impl_->file->write(std::span<const std::uint8_t>(h));
   impl_->file->write(frame);
   ++frames_;

@@ -31,7 +31,9 @@ class PcapReader : public FrameSource {
  public:
   // Throws InputError for a missing file, a non-capture, or a link type other than Ethernet
   // (for pcapng with several interfaces: any interface that is not Ethernet).
-  // `libpcap` reads a classic pcap file through libpcap as well (tests compare the two).
+  // `libpcap` reads a classic pcap file through libpcap as well, for the tests that compare
+  // the two readers: libpcap cuts a record longer than the snaplen without a word, which the
+  // automatic reader refuses.
   enum class Backend { automatic, libpcap };
   explicit PcapReader(const std::filesystem::path& file, Backend backend = Backend::automatic);
   ~PcapReader() override;

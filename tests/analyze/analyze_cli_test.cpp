@@ -464,10 +464,24 @@ TEST(AnalyzeCli, AnArrayOfAnotherSizeAndAnotherRateNeedNoConfig) {
   write_capture(dir / "mixed.pcap", mixed);
   const auto r = run_edgep4({"analyze", "--quiet", (dir / "mixed.pcap").string()});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("do not tell one FSR cell count: 5 fit 15 cells; 10 fit 24 cells (with telemetry) or 36; give "
-                       "fsr_cells in --config"),
+  EXPECT_NE(r.err.find("do not tell one FSR cell count: mixed.pcap: 5 fit 15 cells, 10 fit 24 cells (with telemetry) or "
+                       "36; give fsr_cells in --config"),
             std::string::npos)
       << r.err;
+  // A stray frame among a hundred: the count the rest tell is taken, the stray one is not
+  // decoded. And a capture the default reads is read with it, as before, and says nothing.
+  std::vector<TestFrame> stray(frames.begin(), frames.begin() + 150);
+  stray[70].fsr_cells = 14;
+  write_capture(dir / "stray.pcap", stray);
+  const json one_off = run_json({"--quiet", (dir / "stray.pcap").string()}, dir);
+  EXPECT_EQ(one_off["config"]["fsr_cells"], 24);
+  EXPECT_EQ(one_off["decoded_frames"], 149);
+  std::vector<TestFrame> fifteen(frames.begin(), frames.begin() + 20);
+  for (auto& f : fifteen) f.fsr_cells = 15;
+  write_capture(dir / "fifteen.pcap", fifteen);
+  const auto plain = run_edgep4({"analyze", "--quiet", (dir / "fifteen.pcap").string()});
+  EXPECT_NE(plain.out.find(", 15 FSR cells\n"), std::string::npos) << plain.out;
+  EXPECT_EQ(run_json({"--quiet", (dir / "fifteen.pcap").string()}, dir)["config"]["fsr_cells_from"], "default");
   // The config decides where it states the count.
   write_text(dir / "c.json", R"({"fsr_cells": 15})");
   const json stated = run_json({"--quiet", "--config", (dir / "c.json").string(), (dir / "mixed.pcap").string()}, dir);
@@ -508,6 +522,31 @@ TEST(AnalyzeCli, LoopMatchesTwoCorrectionsFortySecondsApart) {
     EXPECT_EQ(loop["corrections_without_feedback"], 0) << files[0];
     EXPECT_EQ(loop["delay_ns"]["max"], 50000) << files[0];
   }
+}
+
+// The after capture started 40 s after the before capture (more than half a SID wrap at
+// 1 kHz), and the before capture reordered two commands: every passed command is still found,
+// and every other one counted as discarded once.
+TEST(AnalyzeCli, TremorPairsWhenTheAfterCaptureStartsLaterAndTheBeforeCaptureReordered) {
+  ScratchDir dir;
+  std::vector<TestFrame> before, after;
+  for (std::uint64_t k = 0; k < 60000; ++k) {
+    TestFrame f;
+    f.sid = static_cast<std::uint16_t>(k);
+    f.capture_ns = k * kMs;
+    before.push_back(f);
+    if (k == 50101) std::swap(before[before.size() - 1], before[before.size() - 2]);  // 50101 before 50100
+    if (k % 10 != 0 || k < 40000) continue;
+    f.capture_ns += 30000;
+    f.telemetry = telemetry_with(0, 200, wire::TaskKind::tremor_suppression);
+    after.push_back(f);
+  }
+  write_capture(dir / "before.pcap", before);
+  write_capture(dir / "after.pcap", after);
+  const json t = run_json({"--quiet", "--before", (dir / "before.pcap").string(), (dir / "after.pcap").string()},
+                          dir)["tremor"][0];
+  EXPECT_EQ(t["discarded"], 60000 - 2000);
+  EXPECT_EQ(t["after_not_in_before"], 0);
 }
 
 // Issue 26: 3 000 commands, of which every 10th passed, and after them one command the

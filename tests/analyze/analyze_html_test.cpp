@@ -12,7 +12,7 @@ using namespace edgep4::testing;
 
 namespace {
 
-constexpr std::uint64_t kMs = 1000000;
+constexpr std::uint64_t kHtmlMs = 1000000;
 
 std::string chromium_command(const ScratchDir& dir, const std::string& mode, const std::filesystem::path& page) {
   return "chromium --headless --no-sandbox --disable-gpu --no-first-run --disable-background-networking "
@@ -35,7 +35,7 @@ TEST(AnalyzeHtml, SelfContainedPageRendersInChromiumWithoutErrors) {
   for (int k = 0; k < 2000; ++k) {  // a circle with a little tremor, suppressed to every 5th command
     TestFrame f;
     f.sid = static_cast<std::uint16_t>(k);
-    f.capture_ns = k * kMs;
+    f.capture_ns = k * kHtmlMs;
     f.x = static_cast<std::int16_t>(3000 * std::cos(k / 318.0) + 20 * std::sin(k * 0.9));
     f.y = static_cast<std::int16_t>(3000 * std::sin(k / 318.0) + 20 * std::cos(k * 1.3));
     before.push_back(f);

@@ -222,10 +222,15 @@ TEST(SequenceTracker, Rfc3550JitterTakesTheStreamsOwnPeriodWhereTheNominalOneDoe
   // The slope moves by 16 ns over 1 000 SIDs: D = 16 000 - 16 ns.
   EXPECT_NEAR(one_late.jitter_ns(), (16000.0 - 16.0) / 16.0, 0.01);
 
-  // At 1 kHz the nominal clock stays, exact in integers (the test below).
+  // At 1 kHz the nominal clock stays, exact in integers (the test below), also across a
+  // stray frame whose SID is 30 000 ahead (a jump says nothing about the rate).
   SequenceTracker nominal;
-  for (std::uint64_t i = 0; i < 1000; ++i) nominal.observe(static_cast<std::uint16_t>(i), 5000 + i * 1000000 + (i % 2) * 3);
+  for (std::uint64_t i = 0; i < 1000; ++i) {
+    nominal.observe(static_cast<std::uint16_t>(i), 5000 + i * 1000000 + (i % 2) * 3);
+    if (i == 500) nominal.observe(30500, 5000 + i * 1000000 + 10);
+  }
   EXPECT_TRUE(nominal.period_fits());
+  EXPECT_NEAR(nominal.measured_period_ns(), 1000000.0, 1.0);
 }
 
 // Capture times are epoch nanoseconds (about 2^60.6), where a double resolves only 256 ns.

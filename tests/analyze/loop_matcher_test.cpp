@@ -6,15 +6,15 @@
 namespace edgep4 {
 namespace {
 
-constexpr std::uint64_t kMs = 1000000;
+constexpr std::uint64_t kLoopMs = 1000000;
 
 TEST(LoopMatcher, KindsWhoseFirstSidsStraddleAWrapStillMatch) {
-  LoopMatcher loop(kMs);
+  LoopMatcher loop(kLoopMs);
   // Feedback 65 530 .. 65 545 (SIDs 65530 .. 65535, 0 .. 9); the first correction is for
   // 65 541, SID 5, and must land on the wrap after the feedback's first, not before it.
-  for (std::uint64_t k = 65530; k < 65546; ++k) loop.feedback(static_cast<std::uint16_t>(k), k * kMs);
-  loop.correction(5, 65541 * kMs + 40000);
-  loop.correction(65535, 65535 * kMs + 30000);
+  for (std::uint64_t k = 65530; k < 65546; ++k) loop.feedback(static_cast<std::uint16_t>(k), k * kLoopMs);
+  loop.correction(5, 65541 * kLoopMs + 40000);
+  loop.correction(65535, 65535 * kLoopMs + 30000);
   const LoopReport r = loop.report();
   EXPECT_EQ(r.matched, 2u);
   EXPECT_EQ(r.delay_ns.min, 30000u);
@@ -22,10 +22,10 @@ TEST(LoopMatcher, KindsWhoseFirstSidsStraddleAWrapStillMatch) {
 }
 
 TEST(LoopMatcher, ACorrectionDoesNotMatchTheSameSidOneWrapEarlier) {
-  LoopMatcher loop(kMs);
+  LoopMatcher loop(kLoopMs);
   loop.feedback(7, 0);
-  for (std::uint64_t k = 8; k <= 65536 + 7; ++k) loop.feedback(static_cast<std::uint16_t>(k), k * kMs);
-  loop.correction(7, (65536 + 7) * kMs + 50000);  // answers the second SID 7
+  for (std::uint64_t k = 8; k <= 65536 + 7; ++k) loop.feedback(static_cast<std::uint16_t>(k), k * kLoopMs);
+  loop.correction(7, (65536 + 7) * kLoopMs + 50000);  // answers the second SID 7
   const LoopReport r = loop.report();
   EXPECT_EQ(r.matched, 1u);
   EXPECT_EQ(r.delay_ns.max, 50000u);
@@ -36,15 +36,15 @@ TEST(LoopMatcher, ACorrectionDoesNotMatchTheSameSidOneWrapEarlier) {
 TEST(LoopMatcher, CorrectionsStartingAWrapAfterTheFeedbackMatchInOneCaptureAndSplitInEitherOrder) {
   constexpr std::uint64_t kFirstCorrected = 70000, kEnd = 140000;
   auto feed_feedback = [](LoopMatcher& loop) {
-    for (std::uint64_t k = 0; k < kEnd; ++k) loop.feedback(static_cast<std::uint16_t>(k), k * kMs);
+    for (std::uint64_t k = 0; k < kEnd; ++k) loop.feedback(static_cast<std::uint16_t>(k), k * kLoopMs);
   };
   auto feed_corrections = [](LoopMatcher& loop) {
-    for (std::uint64_t k = kFirstCorrected; k < kEnd; k += 10) loop.correction(static_cast<std::uint16_t>(k), k * kMs + 60000);
+    for (std::uint64_t k = kFirstCorrected; k < kEnd; k += 10) loop.correction(static_cast<std::uint16_t>(k), k * kLoopMs + 60000);
   };
-  LoopMatcher one_capture(kMs), sent_first(kMs), received_first(kMs);
+  LoopMatcher one_capture(kLoopMs), sent_first(kLoopMs), received_first(kLoopMs);
   for (std::uint64_t k = 0; k < kEnd; ++k) {
-    one_capture.feedback(static_cast<std::uint16_t>(k), k * kMs);
-    if (k >= kFirstCorrected && k % 10 == 0) one_capture.correction(static_cast<std::uint16_t>(k), k * kMs + 60000);
+    one_capture.feedback(static_cast<std::uint16_t>(k), k * kLoopMs);
+    if (k >= kFirstCorrected && k % 10 == 0) one_capture.correction(static_cast<std::uint16_t>(k), k * kLoopMs + 60000);
   }
   feed_feedback(sent_first);
   feed_corrections(sent_first);

@@ -60,7 +60,9 @@ nlohmann::ordered_json row(int i) {
   nlohmann::ordered_json r;
   r["i"] = i;
   r["half"] = i / 2.0;
-  r["nested"]["name"] = "r" + std::to_string(i);
+  std::string name = "r";  // not "r" + to_string(i): GCC 12 warns falsely (-Wrestrict) on that
+  name += std::to_string(i);
+  r["nested"]["name"] = name;
   return r;
 }
 

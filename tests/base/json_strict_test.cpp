@@ -8,7 +8,7 @@
 namespace edgep4 {
 namespace {
 
-std::string error_of(const std::string& text) {
+std::string json_error_of(const std::string& text) {
   try {
     parse_json_strictly(text, "f.json");
   } catch (const InputError& e) {
@@ -18,32 +18,32 @@ std::string error_of(const std::string& text) {
 }
 
 TEST(StrictJson, DuplicateKeyNamesTheFieldPath) {
-  EXPECT_EQ(error_of(R"({"a": {"b": 1, "b": 2}})"),
+  EXPECT_EQ(json_error_of(R"({"a": {"b": 1, "b": 2}})"),
             "f.json: field 'a.b': duplicate key (JSON readers disagree on which one counts, so EdgeP4 refuses both)");
-  EXPECT_NE(error_of(R"({"t": [{"x": 1}, {"x": 2, "x": 3}]})").find("field 't[1].x'"), std::string::npos);
+  EXPECT_NE(json_error_of(R"({"t": [{"x": 1}, {"x": 2, "x": 3}]})").find("field 't[1].x'"), std::string::npos);
 }
 
 TEST(StrictJson, SameKeyInSiblingObjectsIsFine) {
-  EXPECT_EQ(error_of(R"({"t": [{"x": 1}, {"x": 2}], "u": {"x": 3}})"), "");
+  EXPECT_EQ(json_error_of(R"({"t": [{"x": 1}, {"x": 2}], "u": {"x": 3}})"), "");
 }
 
 TEST(StrictJson, DepthLimitIsExact) {
   const auto nested = [](int levels) { return std::string(levels, '[') + std::string(levels, ']'); };
-  EXPECT_EQ(error_of(nested(kMaxJsonDepth)), "");
-  EXPECT_NE(error_of(nested(kMaxJsonDepth + 1)).find("nested deeper than 64 levels"), std::string::npos);
+  EXPECT_EQ(json_error_of(nested(kMaxJsonDepth)), "");
+  EXPECT_NE(json_error_of(nested(kMaxJsonDepth + 1)).find("nested deeper than 64 levels"), std::string::npos);
   // Far deeper than any stack allows recursion for: refused, not a crash.
-  EXPECT_NE(error_of(nested(200000)).find("nested deeper"), std::string::npos);
+  EXPECT_NE(json_error_of(nested(200000)).find("nested deeper"), std::string::npos);
 }
 
 TEST(StrictJson, NumberOverflowNamesFieldAndValue) {
-  EXPECT_EQ(error_of(R"({"scales": {"x": [1, 2, 1e999]}})"),
+  EXPECT_EQ(json_error_of(R"({"scales": {"x": [1, 2, 1e999]}})"),
             "f.json: field 'scales.x[2]' = 1e999: number out of range (JSON numbers here must fit a double, about "
             "±1.8e308)");
-  EXPECT_NE(error_of("-1e400").find("field '(top level)' = -1e400"), std::string::npos);
+  EXPECT_NE(json_error_of("-1e400").find("field '(top level)' = -1e400"), std::string::npos);
 }
 
 TEST(StrictJson, SyntaxErrorHasLineColumnAndField) {
-  EXPECT_EQ(error_of("{\n  \"a\": [1,\n  x]\n}"), "f.json:3:3: invalid JSON (in field 'a[1]')");
+  EXPECT_EQ(json_error_of("{\n  \"a\": [1,\n  x]\n}"), "f.json:3:3: invalid JSON (in field 'a[1]')");
 }
 
 TEST(StrictJson, ParsesOrdinaryDocumentsUnchanged) {

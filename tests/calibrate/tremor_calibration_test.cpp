@@ -192,7 +192,7 @@ TEST(TremorCalibration, JsonCarriesTheNumbers) {
   EXPECT_NEAR(j["dominant_hz"].get<double>(), 10.0, 0.02);
 }
 
-std::string load_error(const std::string& csv) {
+std::string tremor_load_error(const std::string& csv) {
   testing::ScratchDir dir;
   testing::write_text(dir / "hold.csv", csv);
   try {
@@ -208,24 +208,24 @@ std::string load_error(const std::string& csv) {
 
 TEST(TremorCalibration, BadInputs) {
   const auto still = [](double) { return std::array<double, 3>{0, 0, 0}; };
-  EXPECT_EQ(load_error("time_s,x_mm,z_mm\n0,0,0\n"),
+  EXPECT_EQ(tremor_load_error("time_s,x_mm,z_mm\n0,0,0\n"),
             "hold.csv: line 1: missing column 'y_mm' (columns: time_s, x_mm, z_mm)");
-  EXPECT_EQ(load_error("x,y,z\n0,0,0\n"),
+  EXPECT_EQ(tremor_load_error("x,y,z\n0,0,0\n"),
             "hold.csv: line 1: missing time column (one of time, time_s, time_ms, time_us, time_ns, timestamp_ns; "
             "columns: x, y, z)");
-  EXPECT_EQ(load_error("time_s,x,y,z\n0,0,0,0\n0.001,0,zero,0\n"),
+  EXPECT_EQ(tremor_load_error("time_s,x,y,z\n0,0,0,0\n0.001,0,zero,0\n"),
             "hold.csv: line 3, column 3 (y): 'zero' is not a number");
-  EXPECT_EQ(load_error("time_s,x,y,z\n0,0,0,0\n0.001,400,0,0\n"),
+  EXPECT_EQ(tremor_load_error("time_s,x,y,z\n0,0,0,0\n0.001,400,0,0\n"),
             "hold.csv: line 3, column 2 (x): field 'x' = 400: does not fit int16 at scale 100 (range -327.68 .. 327.67)");
-  EXPECT_EQ(load_error("time_s,x,y,z\n0,0,0,0\n"),
+  EXPECT_EQ(tremor_load_error("time_s,x,y,z\n0,0,0,0\n"),
             "hold.csv: line 2, column 1 (time_s): 1 sample; the sample rate needs at least 2");
-  EXPECT_EQ(load_error("time_s,x,y,z\n0,0,0,0\n0.002,0,0,0\n0.001,0,0,0\n"),
+  EXPECT_EQ(tremor_load_error("time_s,x,y,z\n0,0,0,0\n0.002,0,0,0\n0.001,0,0,0\n"),
             "hold.csv: line 4, column 1 (time_s): time 0.001 is not after the previous sample's 0.002 (line 3); "
             "times must increase strictly, so the sample rate cannot be inferred");
-  EXPECT_EQ(load_error(hold_csv(still, 2.0)),
+  EXPECT_EQ(tremor_load_error(hold_csv(still, 2.0)),
             "hold.csv: too few samples: 2000 over 2.00 s; the analysis needs at least 2.5 s (2 s analysed plus the "
             "0.5 s moving-average window)");
-  EXPECT_EQ(load_error(hold_csv(still, 10, 40)),
+  EXPECT_EQ(tremor_load_error(hold_csv(still, 10, 40)),
             "hold.csv: sample rate 40.0 Hz is too low to see tremor up to 20 Hz (needs at least 50 Hz)");
 }
 

@@ -21,7 +21,7 @@ namespace {
 using testing::source_path;
 using testing::one_point;
 
-struct Example {
+struct SweepExample {
   TaskConfig config = load_tasks(source_path("examples/tasks-robot-paper.json"));
   const TaskBinding& binding = pose_binding(config, "");
 };
@@ -29,7 +29,7 @@ struct Example {
 TEST(PoseSweep, AStraightToolIsAGoodGrip) {
   // At 0 deg every base-column cell is fully covered (>= 0.9 * 620 - noise > 500) and its
   // neighbours 10 mm away get nothing: (se, es) = (1, 13), a grip_ok entry.
-  Example e;
+  SweepExample e;
   const PoseSweep sweep = run_pose_sweep(e.config, e.binding, one_point(0, 0));
   ASSERT_EQ(sweep.points.size(), 1u);
   const PoseSweepPoint& p = sweep.points[0];
@@ -43,7 +43,7 @@ TEST(PoseSweep, AToolAlongTheTablesOwnLineHasNoResidual) {
   // cells 0, 7 and 14; every other cell is >= 4.2 mm off (coverage <= 0.26, < 500 counts).
   // (se, es) = (0, 14): the table's angle is exactly that line, and the correction puts the
   // base cell on cell 0, which is on the axis.
-  Example e;
+  SweepExample e;
   const double angle = std::atan2(20.0, 32.0) * 180 / std::numbers::pi;
   const PoseSweep sweep = run_pose_sweep(e.config, e.binding, one_point(angle, 0));
   const PoseSweepPoint& p = sweep.points[0];
@@ -56,7 +56,7 @@ TEST(PoseSweep, AToolAlongTheTablesOwnLineHasNoResidual) {
 TEST(PoseSweep, AToolBetweenColumnsTouchesNothing) {
   // Half a pitch off the base column at 0 deg, cells of both columns are 5 mm from the axis:
   // coverage (3 + 2.54 - 5) / 5.08 = 0.11, about 66 counts.
-  Example e;
+  SweepExample e;
   const PoseSweep sweep = run_pose_sweep(e.config, e.binding, one_point(0, 5));
   EXPECT_EQ(sweep.points[0].count(PoseOutcome::no_contact), 200u);
 }
@@ -64,7 +64,7 @@ TEST(PoseSweep, AToolBetweenColumnsTouchesNothing) {
 TEST(PoseSweep, AToolOnTheNeighbourColumnIsMovedThere) {
   // One pitch off at 0 deg the contact is column 2 (cells 2 .. 14): the entry translates by
   // 10 mm and does not rotate, which lands the base cell on the axis.
-  Example e;
+  SweepExample e;
   const PoseSweep sweep = run_pose_sweep(e.config, e.binding, one_point(0, 10));
   const PoseSweepPoint& p = sweep.points[0];
   EXPECT_EQ(p.count(PoseOutcome::correct), 200u);
@@ -73,7 +73,7 @@ TEST(PoseSweep, AToolOnTheNeighbourColumnIsMovedThere) {
 }
 
 TEST(PoseSweep, RefusesABindingThatIsNotPoseCorrection) {
-  Example e;
+  SweepExample e;
   EXPECT_THROW(pose_binding(e.config, "commands"), InputError);
   EXPECT_THROW(pose_binding(e.config, "nope"), InputError);
 }
@@ -124,7 +124,7 @@ TEST(PoseSweepSummary, CountsDetectionFalseGripsAndBlindRanges) {
 }
 
 TEST(PoseReport, EveryViewCarriesTheSameFigures) {
-  Example e;
+  SweepExample e;
   PoseSweepOptions o = one_point(0, 0);
   o.angles_deg = {-30, 0, 30};
   const PoseSweep sweep = run_pose_sweep(e.config, e.binding, o);

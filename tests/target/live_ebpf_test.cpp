@@ -27,7 +27,10 @@ namespace fs = std::filesystem;
 
 std::string edgep4_cmd(const std::vector<std::string>& args) {
   std::string line = shell_quote(EDGEP4_BINARY);
-  for (const auto& a : args) line += " " + shell_quote(a);
+  for (const auto& a : args) {
+    line += ' ';  // not " " + shell_quote(a): GCC 12 warns falsely (-Wrestrict) on that
+    line += shell_quote(a);
+  }
   return line;
 }
 

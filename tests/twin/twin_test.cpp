@@ -186,7 +186,10 @@ TEST(Twin, ASwitchThatDropsTheOperatorsCorrectionsIsCounted) {
   tasks["bindings"][0]["table"] = source_path("examples/fsr-5x3.table.json").string();
   testing::write_text(dir / "robot.json", tasks.dump());
   std::string text = exact_topology();
-  text.replace(text.find("\"tasks-robot.json\""), 18, "\"" + (dir / "robot.json").string() + "\"");
+  std::string quoted = "\"";  // built in steps: GCC 12 warns falsely (-Wrestrict) on "\"" + ...
+  quoted += (dir / "robot.json").string();
+  quoted += '"';
+  text.replace(text.find("\"tasks-robot.json\""), 18, quoted);
   const TwinResult r = run_twin(parse(text), nullptr);
   const TwinRun& base = *r.find(TwinVariant::operator_baseline);
   EXPECT_FALSE(base.events[0].corrected_ns);
