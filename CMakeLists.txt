@@ -9,6 +9,14 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(EDGEP4_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# One translation unit per stage library (and a few for the tests): each file alone parses
+# nlohmann/json, fmt and gtest again, which was most of an 8-minute build on two cores. OFF
+# for a developer's incremental builds, where one changed file then recompiles alone.
+option(EDGEP4_UNITY_BUILD "Compile each library's sources as one unit (faster full builds)" ON)
+if(EDGEP4_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)  # the tests: eight files a unit, so both cores have work
+endif()
 option(EDGEP4_TESTS "Build the test suite" ON)
 option(EDGEP4_BENCH "Build the benchmarks" ON)
 
@@ -31,6 +39,13 @@ if(EDGEP4_SANITIZE)
   # file and line, and CI's sanitizer build, the longest step of the run, spends far less
   # time writing and linking full debug information for the JSON and fmt templates.
   add_compile_options(-g1)
+  # -O1 (after the build type's -O0): the sanitizer suite runs the binary thousands of
+  # times, and ASan's own checks stay; findings still name file and line.
+  add_compile_options(-O1)
+  # At -O1 with ASan, GCC 12 reports std::function members inside std::regex as maybe
+  # uninitialised (a known false positive of that combination); the Release build keeps the
+  # warning.
+  add_compile_options(-Wno-maybe-uninitialized)
 endif()
 
 find_package(CLI11 REQUIRED)

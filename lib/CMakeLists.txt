@@ -20,6 +20,10 @@ function(edgep4_stage name)
   cmake_parse_arguments(STAGE "" "" "USES;PRIVATE_USES" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
   add_library(edgep4_${name} STATIC ${sources})
+  # A stage is one unit (with EDGEP4_UNITY_BUILD): its files share their headers' parse, and
+  # with Ninja the stages still compile side by side. So no two files of a stage may define
+  # the same name, even in an anonymous namespace: shared helpers live in a header of the stage.
+  set_target_properties(edgep4_${name} PROPERTIES UNITY_BUILD_BATCH_SIZE 0)
   target_include_directories(edgep4_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(edgep4_${name} PUBLIC ${STAGE_USES} PRIVATE ${STAGE_PRIVATE_USES})
 endfunction()

@@ -28,13 +28,25 @@ target_compile_definitions(edgep4_tests PRIVATE
   EDGEP4_BINARY="$<TARGET_FILE:edgep4>"
   EDGEP4_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(edgep4_tests edgep4)
-# The live BMv2 tests (Thrift and P4Runtime) that replay traffic run alone: simple_switch keeps a 1 kHz stream only while it gets the
-# CPU it needs, and on two cores a second test job beside it starves its receive thread
-# (it then loses runs of input frames and the tremor state leaves the model's).
-gtest_discover_tests(edgep4_tests TEST_FILTER "-LiveBmv2.*:Readme.*:LiveP4RuntimeDeploy.DeployReplay*" DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 300)
-# The README test runs the whole walkthrough (BMv2 and eBPF switches included): about 40 s in
-# the Release build, several minutes under the sanitizers.
-gtest_discover_tests(edgep4_tests TEST_FILTER "Readme.*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
-gtest_discover_tests(edgep4_tests TEST_FILTER "LiveBmv2.*:LiveP4RuntimeDeploy.DeployReplay*" DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+# Three kinds of test, by what their time is spent on (scripts/test runs every test in the
+# Release build, and under the sanitizers all but the "external" ones):
+# - EdgeP4's own code: everything not named below.
+# - external: a switch or tool EdgeP4 does not build, re-run (p4test and p4c compiling the
+#   rendered programs, BMv2 running them, tshark with the dissector, Chromium with the HTML
+#   report, the README walkthrough of all of them). The EdgeP4 code they drive is tested under
+#   the sanitizers by the tests of its own stage (against fakes where a tool is needed); run
+#   under ASan they only took minutes more of the same external work.
+# - external and serial: the live BMv2 tests that replay traffic run alone, because
+#   simple_switch keeps a 1 kHz stream only while it gets the CPU it needs, and on two cores a
+#   second test job beside it starves its receive thread (it then loses runs of input frames
+#   and the tremor state leaves the model's).
+set(EDGEP4_SERIAL_TESTS "LiveBmv2.*:LiveP4RuntimeDeploy.DeployReplay*")
+set(EDGEP4_EXTERNAL_TESTS "Bmv2Conformance.*:Bmv2Integration.*:*CompileGate.*:AnalyzeHtml.*:RenderedLuaDissector.*")
+gtest_discover_tests(edgep4_tests TEST_FILTER "-${EDGEP4_SERIAL_TESTS}:${EDGEP4_EXTERNAL_TESTS}:Readme.*"
+                     DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(edgep4_tests TEST_FILTER "${EDGEP4_EXTERNAL_TESTS}" DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300 LABELS external)
+# The README test runs the whole walkthrough (BMv2 and eBPF switches included): about 30 s.
+gtest_discover_tests(edgep4_tests TEST_FILTER "Readme.*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200 LABELS external)
+gtest_discover_tests(edgep4_tests TEST_FILTER "${EDGEP4_SERIAL_TESTS}" DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS external)

@@ -2,7 +2,7 @@
 // in order, in a scratch directory laid out like a checkout after scripts/setup
 // (build/edgep4 and examples/ linked in). Each exits as documented, and every ```text block
 // (the real output of the last command of the sh block before it, captured in a checkout
-// at /work/main) appears line by line, in order, in what that command prints now.
+// at /home/you/edgep4, read as the scratch directory) appears line by line, in order, in what that command prints now.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -68,6 +68,9 @@ CommandRun run_in(const fs::path& dir, const std::string& command) {
   fs::remove(out);
   return r;
 }
+
+// Where the README's sample outputs show the checkout: a path of no one's machine.
+constexpr const char* kShownCheckout = "/home/you/edgep4";
 
 // Commands the README shows failing on purpose, with the exit code it documents.
 int documented_exit_code(const std::string& command) {
@@ -139,7 +142,7 @@ TEST(Readme, EveryCommandRunsAsWrittenAndItsSampleOutputIsReal) {
       for (std::string l; std::getline(lines, l);) actual.push_back(l);
       auto at = actual.begin();
       for (const auto& raw : block.lines) {
-        const std::string expected = replace_all(raw, "/work/main", dir.string());
+        const std::string expected = replace_all(raw, kShownCheckout, dir.string());
         at = std::find(at, actual.end(), expected);  // whole lines, in order
         if (at == actual.end()) {
           ADD_FAILURE() << "README sample output of `" << last_command << "` is not what it prints now.\nmissing line: "

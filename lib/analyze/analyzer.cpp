@@ -16,7 +16,8 @@
 
 namespace edgep4 {
 
-namespace {
+// Named, not anonymous: Analyzer::Capture (declared in the header) holds Streams.
+namespace analyzer_detail {
 
 constexpr std::size_t kMaxStreamsPerCapture = 64;  // a testbed has a handful; bounds memory
 constexpr std::size_t kMaxPortPairs = 64;
@@ -35,7 +36,8 @@ struct Stream {
   Stream(StreamKey k, std::uint64_t period) : key(k), sequence(period) {}
 };
 
-}  // namespace
+}  // namespace analyzer_detail
+using namespace analyzer_detail;
 
 struct Analyzer::Shared {
   std::array<LogLinearHistogram, kTrafficClassCount> residence_by_class;

@@ -31,11 +31,6 @@ std::string distribution_row(const std::string& name, const DistributionSummary&
   return r + "</tr>\n";
 }
 
-std::string file_name(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  return slash == std::string::npos ? path : path.substr(slash + 1);
-}
-
 }  // namespace
 
 std::string render_analysis_html(const AnalysisReport& rep) {

@@ -26,6 +26,9 @@ nlohmann::json distribution_json(const DistributionSummary& d);
 // "340 ns", "12.35 µs", "1.234 ms", "2.500 s".
 std::string format_duration_ns(double ns);
 
+// A capture's name as the reports show it: the file name without its directories.
+std::string file_name(const std::string& path);
+
 // " (from the frames' payload length)" where the FSR cell count was inferred, else "".
 std::string fsr_cells_origin(const AnalysisReport& report);
 

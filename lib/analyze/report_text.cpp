@@ -37,6 +37,11 @@ std::string format_duration_ns(double ns) {
   return {};
 }
 
+std::string file_name(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
 std::string fsr_cells_origin(const AnalysisReport& rep) {
   return rep.fsr_cells_from == "frames" ? " (from the frames' payload length)" : "";
 }
@@ -44,7 +49,7 @@ std::string fsr_cells_origin(const AnalysisReport& rep) {
 std::string sender_period_note(const AnalysisReport& rep, const StreamReport& s) {
   const std::string own = format_duration_ns(s.sender_period_ns.value_or(0));
   return fmt::format("{} {}:{} -> {}:{}: its SIDs advance every {}, not every nominal {}: its jitter takes SID x {}",
-                     std::filesystem::path(rep.captures[s.capture].file).filename().string(), format_ipv4(s.src_ip),
+                     file_name(rep.captures[s.capture].file), format_ipv4(s.src_ip),
                      s.src_port, format_ipv4(s.dst_ip), s.dst_port, own,
                      format_duration_ns(static_cast<double>(rep.nominal_period_ns)), own);
 }
@@ -99,11 +104,6 @@ class TextTable {
   std::vector<std::vector<std::string>> rows_;
   std::string align_;
 };
-
-std::string file_name(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  return slash == std::string::npos ? path : path.substr(slash + 1);
-}
 
 std::vector<std::string> distribution_cells(const DistributionSummary& d) {
   if (d.count == 0) return {"0", "-", "-", "-", "-", "-", "-", "-", "-"};

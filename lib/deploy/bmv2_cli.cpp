@@ -1,6 +1,7 @@
 #include "bmv2_cli.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cctype>
@@ -21,11 +22,6 @@ std::vector<std::string> words_of(const std::string& line) {
   return w;
 }
 
-std::string join(const std::vector<std::string>& v, const std::string& sep) {
-  std::string out;
-  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? sep : "") + v[i];
-  return out;
-}
 
 bool parse_unsigned(const std::string& s, unsigned long& out) {
   if (s.empty()) return false;
@@ -148,7 +144,7 @@ CliProgram parse_cli_program(const std::string& text, const std::string& origin)
       r.value = w[3];
       p.registers.push_back(std::move(r));
     }
-    p.commands.push_back({join(w, " "), n});
+    p.commands.push_back({fmt::format("{}", fmt::join(w, " ")), n});
   }
   return p;
 }
@@ -210,7 +206,7 @@ DumpedTable parse_table_dump(const std::string& output, const std::string& what)
       if (colon == std::string::npos) throw RuntimeError(fmt::format("{}: cannot read '{}'", what, line));
       auto w = words_of(line.substr(colon + 1));
       if (w.size() < 2) throw RuntimeError(fmt::format("{}: cannot read '{}'", what, line));
-      current->match.push_back(join({w.begin() + 1, w.end()}, " "));
+      current->match.push_back(fmt::format("{}", fmt::join(w.begin() + 1, w.end(), " ")));
     } else if (line.rfind("Priority: ", 0) == 0 && current) {
       current->priority = std::stoll(line.substr(10));
     } else if (line.rfind("Dumping default entry", 0) == 0) {
@@ -287,12 +283,12 @@ std::vector<std::string> diff_cli_table(const std::string& table, const CliProgr
   auto key_of_written = [](const CliTableEntry& e) {
     std::vector<std::string> k;
     for (const auto& m : e.match) k.push_back(canonical_cli_value(m));
-    return join(k, " ") + (e.priority ? fmt::format(" prio {}", *e.priority) : "");
+    return fmt::format("{}", fmt::join(k, " ")) + (e.priority ? fmt::format(" prio {}", *e.priority) : "");
   };
   auto key_of_dumped = [](const DumpedEntry& e) {
     std::vector<std::string> k;
     for (const auto& m : e.match) k.push_back(canonical_dumped_value(m));
-    return join(k, " ") + (e.priority && *e.priority >= 0 && k.size() && (k[0].find("&&&") != std::string::npos ||
+    return fmt::format("{}", fmt::join(k, " ")) + (e.priority && *e.priority >= 0 && k.size() && (k[0].find("&&&") != std::string::npos ||
                                                                          k[0].find("->") != std::string::npos)
                                ? fmt::format(" prio {}", *e.priority)
                                : "");
@@ -311,7 +307,7 @@ std::vector<std::string> diff_cli_table(const std::string& table, const CliProgr
     const std::string key = key_of_written(e);
     wanted.insert(key);
     auto it = got.find(key);
-    const std::string where = fmt::format("table {} entry [{}] (line {})", table, join(e.match, " "), e.line);
+    const std::string where = fmt::format("table {} entry [{}] (line {})", table, fmt::join(e.match, " "), e.line);
     if (it == got.end()) {
       diffs.push_back(where + ": missing");
       continue;
@@ -320,12 +316,12 @@ std::vector<std::string> diff_cli_table(const std::string& table, const CliProgr
     if (!same_action_name(e.action, a.action))
       diffs.push_back(fmt::format("{}: action {} expected, {} read back", where, e.action, a.action));
     else if (params_differ(e.params, a.params))
-      diffs.push_back(fmt::format("{}: parameters [{}] expected, [{}] read back", where, join(e.params, ", "),
-                                  join(a.params, ", ")));
+      diffs.push_back(fmt::format("{}: parameters [{}] expected, [{}] read back", where, fmt::join(e.params, ", "),
+                                  fmt::join(a.params, ", ")));
   }
   for (const auto& e : dumped.entries)
     if (!wanted.count(key_of_dumped(e)))
-      diffs.push_back(fmt::format("table {}: unexpected entry 0x{:x} [{}] read back", table, e.handle, join(e.match, " ")));
+      diffs.push_back(fmt::format("table {}: unexpected entry 0x{:x} [{}] read back", table, e.handle, fmt::join(e.match, " ")));
   const CliDefaultAction* want_default = nullptr;
   for (const auto& d : program.defaults)
     if (d.table == table) want_default = &d;
@@ -335,8 +331,8 @@ std::vector<std::string> diff_cli_table(const std::string& table, const CliProgr
     else if (!same_action_name(want_default->action, dumped.default_action->action))
       diffs.push_back(fmt::format("{}: {} expected, {} read back", where, want_default->action, dumped.default_action->action));
     else if (params_differ(want_default->params, dumped.default_action->params))
-      diffs.push_back(fmt::format("{}: parameters [{}] expected, [{}] read back", where, join(want_default->params, ", "),
-                                  join(dumped.default_action->params, ", ")));
+      diffs.push_back(fmt::format("{}: parameters [{}] expected, [{}] read back", where, fmt::join(want_default->params, ", "),
+                                  fmt::join(dumped.default_action->params, ", ")));
   }
   return diffs;
 }

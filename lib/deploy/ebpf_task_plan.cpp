@@ -13,6 +13,19 @@ namespace {
 
 using Bytes = std::vector<std::uint8_t>;
 
+// Keys in the order the plan lists them. The keys of one map have its one key size, so this
+// is byte order; written out because std::less on byte vectors trips a GCC 12 false positive
+// (-Wstringop-overread in the memcmp it inlines) when the stage is compiled as one unit.
+struct KeyOrder {
+  bool operator()(const Bytes& a, const Bytes& b) const {
+    if (a.size() != b.size()) return a.size() < b.size();
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (a[i] != b[i]) return a[i] < b[i];
+    return false;
+  }
+};
+using Entries = std::map<Bytes, Bytes, KeyOrder>;
+
 bool all_zero(const Bytes& b) {
   return std::all_of(b.begin(), b.end(), [](std::uint8_t v) { return v == 0; });
 }
@@ -27,8 +40,8 @@ std::string fields_text(const std::vector<MapField>& layout, const Bytes& bytes)
 bool task_owns(const MapLayout& l) { return l.filled_by == MapFiller::maps_json && l.name != kTremorMap; }
 
 // The map's entries now: key bytes -> value bytes (arrays: the non-zero ones).
-std::map<Bytes, Bytes> current_entries(const MapSet& maps, const MapLayout& l) {
-  std::map<Bytes, Bytes> out;
+Entries current_entries(const MapSet& maps, const MapLayout& l) {
+  Entries out;
   if (l.kind == MapKind::hash) {
     for (const auto& k : maps.keys(l))
       if (auto v = maps.lookup(l, k)) out[k] = *v;
@@ -42,8 +55,8 @@ std::map<Bytes, Bytes> current_entries(const MapSet& maps, const MapLayout& l) {
   return out;
 }
 
-std::map<Bytes, Bytes> wanted_entries(const MapLayout& l, const std::vector<MapEntry>& wanted) {
-  std::map<Bytes, Bytes> out;
+Entries wanted_entries(const MapLayout& l, const std::vector<MapEntry>& wanted) {
+  Entries out;
   for (const auto& e : wanted) {
     if (e.map != l.name) continue;
     auto value = encode_fields(l.value, e.value, "map " + e.map + " value");

@@ -1,19 +1,13 @@
 #include "task_change_plan.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <map>
 #include <set>
 
 namespace edgep4 {
 
-namespace {
-std::string join(const std::vector<std::string>& v, const std::string& sep) {
-  std::string out;
-  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? sep : "") + v[i];
-  return out;
-}
-}  // namespace
 
 std::string RteChange::describe() const {
   const char* verb = kind == Kind::add ? "add" : kind == Kind::edit ? "edit" : "delete";
@@ -79,7 +73,7 @@ RtePlan plan_rte_changes(const RteConfig& deployed, const RteConfig& wanted) {
 std::string cli_entry_key(const CliTableEntry& e) {
   std::vector<std::string> k;
   for (const auto& m : e.match) k.push_back(canonical_cli_value(m));
-  return e.table + " " + join(k, " ") + (e.priority ? fmt::format(" prio {}", *e.priority) : "");
+  return e.table + " " + fmt::format("{}", fmt::join(k, " ")) + (e.priority ? fmt::format(" prio {}", *e.priority) : "");
 }
 
 std::string cli_dumped_key(const std::string& table, const DumpedEntry& e) {
@@ -89,14 +83,14 @@ std::string cli_dumped_key(const std::string& table, const DumpedEntry& e) {
     k.push_back(canonical_dumped_value(m));
     prioritised |= m.find("&&&") != std::string::npos || m.find("->") != std::string::npos;
   }
-  return table + " " + join(k, " ") + (prioritised && e.priority ? fmt::format(" prio {}", *e.priority) : "");
+  return table + " " + fmt::format("{}", fmt::join(k, " ")) + (prioritised && e.priority ? fmt::format(" prio {}", *e.priority) : "");
 }
 
 std::string CliChange::describe() const {
   switch (kind) {
-    case Kind::add: return fmt::format("add {} entry [{}]", table, join(entry.match, " "));
-    case Kind::modify: return fmt::format("modify {} entry [{}]", table, join(entry.match, " "));
-    case Kind::remove: return fmt::format("delete {} entry [{}]", table, join(entry.match, " "));
+    case Kind::add: return fmt::format("add {} entry [{}]", table, fmt::join(entry.match, " "));
+    case Kind::modify: return fmt::format("modify {} entry [{}]", table, fmt::join(entry.match, " "));
+    case Kind::remove: return fmt::format("delete {} entry [{}]", table, fmt::join(entry.match, " "));
     case Kind::set_default: return fmt::format("set the default action of {}", table);
     case Kind::mirror_add: return fmt::format("set mirroring session {}", mirror.session);
     case Kind::mirror_delete: return fmt::format("delete mirroring session {}", mirror.session);
@@ -183,7 +177,7 @@ std::string cli_line(const CliChange& c, const std::optional<unsigned long>& han
   const std::string h = handle ? std::to_string(*handle) : "?";
   switch (c.kind) {
     case CliChange::Kind::add: {
-      std::string line = fmt::format("table_add {} {} {} =>", c.table, c.entry.action, join(c.entry.match, " "));
+      std::string line = fmt::format("table_add {} {} {} =>", c.table, c.entry.action, fmt::join(c.entry.match, " "));
       for (const auto& p : c.entry.params) line += " " + p;
       if (c.entry.priority) line += fmt::format(" {}", *c.entry.priority);
       return line;

@@ -84,6 +84,8 @@ std::optional<RecordTimes> classic_pcap_file(const fs::path& file) {
   return classic_pcap_times(magic.data());
 }
 
+}  // namespace
+
 // The records of a classic pcap file, read in large blocks from its file descriptor.
 // libpcap reads each record with two stdio calls and silently cuts a record longer than the
 // snaplen; learning the stored length from it cost two lseek calls per frame, which on a VM
@@ -91,6 +93,7 @@ std::optional<RecordTimes> classic_pcap_file(const fs::path& file) {
 // read() per megabyte. libpcap still opens the file (its header, version and link type are
 // checked there) and still reads pcapng and pipes. The errors are libpcap's, word for word,
 // so a damaged file is reported the same whichever reader met it (tests/wire/pcap_reader_test.cpp).
+// Not in the anonymous namespace: PcapReader::Impl holds one.
 class ClassicRecords {
  public:
   // Reads start at 64 KiB and double up to 1 MiB: analyze opens every capture first and
@@ -215,7 +218,6 @@ class ClassicRecords {
   std::uint32_t snapshot_ = 0;
 };
 
-}  // namespace
 
 struct PcapReader::Impl {
   pcap_t* handle = nullptr;  // pcapng, pipes and the modified pcap format

@@ -50,6 +50,17 @@ TEST(OutputFile, DroppedWithoutCommitLeavesTheOldFile) {
   EXPECT_EQ(entries(dir.path()), 1u);
 }
 
+// Dropped while its writer thread still has buffers queued (an exception mid-run): the
+// thread is stopped before the descriptor closes, and the staged file is gone.
+TEST(OutputFile, DroppedWhileWrittenBehindLeavesNothing) {
+  ScratchDir dir;
+  {
+    OutputFile f(dir / "big.csv");
+    for (int i = 0; i < 100; ++i) f.write(std::string(300000, 'x'));
+  }
+  EXPECT_EQ(entries(dir.path()), 0u);
+}
+
 TEST(OutputFile, WritesThroughASymlinkToItsTarget) {
   ScratchDir dir;
   write_text(dir / "real.txt", "old");

@@ -63,8 +63,10 @@ TEST(PoseFit, KeepsWhatNoFrameReachedAndEveryNonCorrection) {
     EXPECT_EQ(a.se, b.se);
     EXPECT_EQ(a.es, b.es);
     EXPECT_EQ(a.action, b.action);
-    if (a.action != PoseAction::correct) EXPECT_EQ(pose_table_to_json({e.binding.pose.table.geometry, {a}}),
-                                                   pose_table_to_json({e.binding.pose.table.geometry, {b}}));
+    if (a.action != PoseAction::correct) {
+      EXPECT_EQ(pose_table_to_json({e.binding.pose.table.geometry, {a}}),
+                pose_table_to_json({e.binding.pose.table.geometry, {b}}));
+    }
     if (a.angle_deg != b.angle_deg || a.fixed.dx != b.fixed.dx || a.fixed.dy != b.fixed.dy) ++changed;
   }
   EXPECT_EQ(changed, fit.fitted_entries);

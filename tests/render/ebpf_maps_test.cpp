@@ -36,7 +36,9 @@ TEST(EbpfMaps, EveryByteOfEveryKeyAndValueIsAField) {
     expect_tiles(m.key, m.key_size, m.name + " key");
     expect_tiles(m.value, m.value_size, m.name + " value");
     EXPECT_LE(m.name.size(), 15u) << m.name << ": the kernel keeps 15 characters of a map name";
-    if (m.kind != ebpf::MapKind::hash) EXPECT_EQ(m.key_size, 4u) << m.name << ": an array's key is a __u32";
+    if (m.kind != ebpf::MapKind::hash) {
+      EXPECT_EQ(m.key_size, 4u) << m.name << ": an array's key is a __u32";
+    }
   }
   // binding_value: 8 + 10 x 4 = 48 bytes, the last 4 named padding (it was sent 4 bytes short
   // of value_size once, which the kernel read past the buffer).
