@@ -54,6 +54,17 @@ std::vector<std::string> nfp4build_argv(const std::string& tool, const DesignFil
                                    "--nfp4c_I", (o.sdk / "p4" / "include" / "16" / "p4include").string()};
   // The program's own requirements first, so a user's flag can still override one.
   argv.insert(argv.end(), rendered.program_build_flags.begin(), rendered.program_build_flags.end());
+  // With the flow cache disabled, the SDK's fc.c still includes <flow_cache_global_c.h>, and
+  // public builds that disable it add the component's headers (Team-P4RROT/P4RROT test_builds:
+  // "-I /opt/netronome/p4/components/flowcache/me/lib/flowcache/"; its template copies them,
+  // "workaround for missing include"). Harmless where the SDK finds them itself.
+  const auto& f = rendered.program_build_flags;
+  for (std::size_t i = 0; i + 1 < f.size(); ++i)
+    if (f[i] == "--disable-component" && f[i + 1] == "flowcache") {
+      argv.push_back("-I");
+      argv.push_back((o.sdk / "p4" / "components" / "flowcache" / "me" / "lib" / "flowcache").string());
+      break;
+    }
   argv.insert(argv.end(), o.build_flags.begin(), o.build_flags.end());
   return argv;
 }
@@ -247,7 +258,39 @@ class AgilioDeployment : public TargetDeployment {
       for (const auto& f : {next.nffw(), next.design_json()})
         if (!fs::is_regular_file(f, ec))
           throw StepFailure("build", fmt::format("nfp4build exited 0 but did not write {}", f.string()));
+    check_generated_clones(ctx, next);
     respell_for_build(ctx);
+  }
+
+  // A clone whose destination the generator did not take from action data or a constant
+  // goes nowhere (docs/agilio-sdk.md row 1): better refused here than loaded.
+  void check_generated_clones(DeployContext& ctx, const DesignFiles& next) const {
+    const fs::path actions = next.pif() / "pif_actions.c";
+    ctx.act(fmt::format("check in {} that every clone takes its destination from action data or a constant",
+                        actions.string()),
+            [&] {
+              std::error_code ec;
+              if (!fs::is_regular_file(actions, ec)) {
+                ctx.log << fmt::format("# note: nfp4build wrote no {}: the clones' destination was not checked\n",
+                                       actions.string());
+                return;
+              }
+              const auto clones = generated_clones(read_text_file(actions));
+              for (const auto& c : clones)
+                if (!c.from_action_data_or_constant)
+                  throw StepFailure("build", fmt::format("{} line {}: the generated clone takes its destination from "
+                                                         "'{}', neither action data nor a constant: its clones would "
+                                                         "go nowhere (render the program again with this edgep4)",
+                                                         actions.string(), c.line, c.spec));
+              if (clones.empty() && rendered_program_clones())
+                ctx.log << fmt::format("# note: {} holds no clone the program makes: the clones' destination was not "
+                                       "checked\n",
+                                       actions.string());
+            });
+  }
+
+  bool rendered_program_clones() const {
+    return read_text_file(rendered_.file("main.p4")).find("clone(CloneType.I2E") != std::string::npos;
   }
 
   // Whether the NFP clones as the program expects (clone_spec bit 31 -> port, instance_type 8)

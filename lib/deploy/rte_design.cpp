@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "error.h"
@@ -183,6 +185,27 @@ std::string describe_respelt_keys(const RteKeyMap& map) {
       if (ours != theirs) parts.push_back(fmt::format("{} -> {} ({})", ours, theirs, table));
   std::string out;
   for (const auto& p : parts) out += (out.empty() ? "" : ", ") + p;
+  return out;
+}
+
+std::vector<GeneratedClone> generated_clones(const std::string& pif_actions_c) {
+  // "_pif_clone_spec = 0x1f4;" (SDK 6.1-style output) or "clone_spec = _pif_act_data->spec;"
+  // inside a clone primitive's body; one assignment per clone.
+  static const std::regex assignment(R"(^\s*(?:unsigned int\s+)?(?:_pif_)?clone_spec\s*=\s*([^;]+);)");
+  static const std::regex action_data(R"(^_(?:pif_act_data|actdata)->\w+$)");
+  static const std::regex constant(R"(^(?:0[xX][0-9a-fA-F]+|[0-9]+)[uUlL]*$)");
+  std::vector<GeneratedClone> out;
+  std::istringstream in(pif_actions_c);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    std::smatch m;
+    if (!std::regex_search(line, m, assignment)) continue;
+    std::string spec = m[1].str();
+    while (!spec.empty() && std::isspace(static_cast<unsigned char>(spec.back()))) spec.pop_back();
+    GeneratedClone c{n, spec, std::regex_match(spec, action_data) || std::regex_match(spec, constant)};
+    out.push_back(std::move(c));
+  }
   return out;
 }
 

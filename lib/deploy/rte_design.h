@@ -39,6 +39,17 @@ RteConfig respell_rte_keys(const RteConfig& config, const RteKeyMap& map);
 nlohmann::ordered_json respell_rte_keys(nlohmann::ordered_json user_config, const RteKeyMap& map);
 void respell_rte_keys_in_file(const std::filesystem::path& user_config, const RteKeyMap& map);
 
+// The clones nfp4build generated (its PIF directory's pif_actions.c). SDK 6.0.1's code
+// generator writes each clone's spec from an action parameter (`_pif_act_data->x`) or a
+// constant, and anything else as a bare name that is no clone destination (issue 28: a
+// metadata field); docs/agilio-sdk.md row 1.
+struct GeneratedClone {
+  std::size_t line = 0;  // of the assignment in pif_actions.c
+  std::string spec;      // its right-hand side, as generated
+  bool from_action_data_or_constant = false;
+};
+std::vector<GeneratedClone> generated_clones(const std::string& pif_actions_c);
+
 // "scalars.metadata@se -> ingress::scalars.metadata@se (ingress::pose_correction_table), ..."
 // for the keys whose spelling changes; empty when the build spells every key as we do.
 std::string describe_respelt_keys(const RteKeyMap& map);

@@ -133,13 +133,21 @@ std::vector<ConfigEntry> task_config_entries(const TaskConfig& c, RenderTarget t
         param(nm::kBindPoseParams[0], i);
         param(nm::kBindPoseParams[1], b.pose.fsr_threshold);
         param(nm::kBindPoseParams[2], b.pose.grip_ok_threshold);
-        if (target == RenderTarget::agilio)
-          e.params.push_back({std::string(nm::kBindPoseAgilioClonePort), b.pose.robot_port, true});
-        else
-          param(nm::kBindPoseParams[3], clone_session_for_port(sessions, b.pose.robot_port));
+        if (target != RenderTarget::agilio) param(nm::kBindPoseParams[3], clone_session_for_port(sessions, b.pose.robot_port));
         break;
     }
     out.push_back(std::move(e));
+  }
+  // Agilio: the clone's destination as action data, a rule per pose binding (p4_names.h).
+  if (target == RenderTarget::agilio) {
+    for (std::size_t i = 0; i < c.bindings.size(); ++i) {
+      const TaskBinding& b = c.bindings[i];
+      if (b.kind != TaskKind::pose_correction) continue;
+      out.push_back({std::string(nm::kCloneTable), b.name, {{true, std::string(nm::kCloneKeyBinding), i, false}},
+                     std::string(nm::kActionCloneToRobot),
+                     {{std::string(nm::kCloneToRobotParams[0]), std::uint64_t{nm::kNfpCloneToPort} | b.pose.robot_port}},
+                     false});
+    }
   }
   return out;
 }

@@ -81,6 +81,10 @@ json name_table() {
       {"pose_grip_ok", s(nm::kActionPoseGripOk)},
       {"pose_no_tool", s(nm::kActionPoseNoTool)},
       {"pose_none", s(nm::kActionPoseNone)},
+      {"clone_table", s(nm::kCloneTable)},
+      {"clone_key", s(nm::kCloneKeyBinding)},
+      {"clone_to_robot", s(nm::kActionCloneToRobot)},
+      {"clone_spec", s(nm::kCloneToRobotParams[0])},
       {"clone_requested", s(nm::kRegCloneRequested)},
       {"clone_seen", s(nm::kRegCloneSeen)},
       {"clone_seen_marker", fmt::format("0x{:x}", nm::kCloneSeenMarker)},
@@ -290,6 +294,7 @@ json program_template_data(const TaskConfig& c, RenderTarget target, std::option
   p4["telemetry_clock_bits"] = hex16(static_cast<unsigned>(clock) << wire::kTelemetryClockShift);
   p4["telemetry_clock_name"] = agilio ? "agilio_mac: MAC clock, seconds 63:32, nanoseconds 31:0" : "bmv2_us: microseconds";
   p4["task_table_size"] = unsigned{wire::kTaskIdMask} + 1;
+  p4["clone_table_size"] = std::max<std::size_t>(c.bindings.size(), 1);  // a rule per pose binding
   p4["pose_table_size"] = pose_table_footprint(cells, pose_table_capacity(target, capacity_override)).p4_size;
   data["p4"] = p4;
   return data;

@@ -46,9 +46,16 @@ inline constexpr std::string_view kActionUnknownDrop = "unknown_tid_drop";
 inline constexpr std::string_view kBindForwardParams[] = {"binding"};
 inline constexpr std::string_view kBindTremorParams[] = {"binding", "threshold", "force_buttons", "heartbeat"};
 inline constexpr std::string_view kBindPoseParams[] = {"binding", "fsr_threshold", "grip_ok_threshold", "clone_session"};
-// On the NFP a clone goes to the port in clone_spec (bit 31 set), not to a session: Agilio's
-// bind_pose takes the robot port instead of a session id.
-inline constexpr std::string_view kBindPoseAgilioClonePort = "clone_port";
+// Agilio's bind_pose takes the first three only: on the NFP a clone goes to the port in its
+// clone_spec (bit 31 set), not to a session, and SDK 6.0.1's code generator takes that spec
+// from an action parameter or a constant only (docs/agilio-sdk.md row 1). So the clone is
+// made by clone_to_robot(clone_spec) in clone_table, one rule per pose binding keyed by it.
+inline constexpr std::size_t kBindPoseAgilioParams = 3;
+inline constexpr std::string_view kCloneTable = "clone_table";
+inline constexpr std::string_view kCloneKeyBinding = "pose_binding";  // user metadata
+inline constexpr std::string_view kActionCloneToRobot = "clone_to_robot";
+inline constexpr std::string_view kCloneToRobotParams[] = {"clone_spec"};
+inline constexpr std::uint32_t kNfpCloneToPort = 0x80000000u;  // clone_spec bit 31: to the port in the low bits
 
 // Static forwarding: ingress port -> egress port; no rule drops the frame.
 inline constexpr std::string_view kRouteTable = "route";

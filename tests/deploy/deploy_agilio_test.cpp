@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "deploy_fakes.h"
+#include "rte_design.h"
 
 namespace edgep4::testing {
 namespace {
@@ -372,8 +373,10 @@ TEST_F(AgilioDeploy, TheProgramsBuildFlagsFromTheManifestComeFirst) {
   auto calls = fakes.calls();
   ASSERT_GE(calls.size(), 2u);
   ASSERT_EQ(calls[1].tool, "nfp4build");
-  const std::vector<std::string> tail(calls[1].argv.end() - 4, calls[1].argv.end());
-  EXPECT_EQ(tail, (std::vector<std::string>{"--nfirc_mac_ingress_timestamp", "--disable-component", "flowcache",
+  // With the flow cache disabled, its headers' directory under the SDK (docs/agilio-sdk.md row 19).
+  const std::vector<std::string> tail(calls[1].argv.end() - 6, calls[1].argv.end());
+  EXPECT_EQ(tail, (std::vector<std::string>{"--nfirc_mac_ingress_timestamp", "--disable-component", "flowcache", "-I",
+                                            (fakes.sdk() / "p4/components/flowcache/me/lib/flowcache").string(),
                                             "-DPIF_PLUGIN_INIT"}));
 
   write_agilio_rendered(work / "old");  // same program and config, rendered without the flags
@@ -436,6 +439,70 @@ TEST_F(AgilioDeploy, MetadataKeysAreRewrittenToTheControlPrefixedSpellingOfTheBu
   EXPECT_EQ(loaded_threshold(), "70");
   EXPECT_TRUE(fakes.rte(rte.port())["tables"]["ingress::pose_correction_table"]["rules"][0]["match"].contains(
       "ingress::scalars.metadata@se"));
+}
+
+// smartNIC-upf's build spells a field of its struct metadata_t "scalars.metadata_t@intf".
+TEST_F(AgilioDeploy, MetadataKeysAreRewrittenToTheStructTypedSpellingOfTheBuild) {
+  write_agilio_rendered(work / "r");
+  fakes.set("FAKE_NFP_META", "metadata_t");
+  const auto r = fakes.run(deploy_args(work / "r"));
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const auto card = fakes.rte(rte.port())["tables"]["ingress::pose_correction_table"]["rules"][0]["match"];
+  EXPECT_TRUE(card.contains("scalars.metadata_t@se")) << card.dump();
+  const auto record = nlohmann::json::parse(slurp(slot() / "current" / "deployment.json"));
+  EXPECT_EQ(record["rte_keys"]["ingress::pose_correction_table"]["scalars.metadata@se"], "scalars.metadata_t@se");
+}
+
+// A main.p4 whose clones are made the way render writes them (the destination as action
+// data) and the way it once did (from a metadata field).
+void write_cloning_program(const fs::path& dir, bool spec_from_metadata) {
+  std::string p4 = slurp(dir / "main.p4");
+  p4.insert(p4.find("    apply { }"),
+            spec_from_metadata
+                ? "    action pose_correct() { clone(CloneType.I2E, meta.edge.clone_session); }\n"
+                : "    action clone_to_robot(bit<32> clone_spec) { clone(CloneType.I2E, clone_spec); }\n");
+  write_text(dir / "main.p4", p4);
+}
+
+TEST_F(AgilioDeploy, AGeneratedCloneWhoseDestinationIsNeitherActionDataNorAConstantStopsTheBuild) {
+  write_agilio_rendered(work / "ok");
+  write_cloning_program(work / "ok", false);
+  ASSERT_EQ(fakes.run(deploy_args(work / "ok")).exit_code, 0);
+  const auto first = fakes.rte(rte.port());
+
+  write_agilio_rendered(work / "bad", sample_user_config(70), "another design");
+  write_cloning_program(work / "bad", true);
+  fakes.clear_log();
+  const auto r = fakes.run(deploy_args(work / "bad"));
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.err.find("pif_actions.c line "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the generated clone takes its destination from 'scalars_edge_clone_session', neither action "
+                       "data nor a constant"),
+            std::string::npos)
+      << r.err;
+  for (const auto& line : call_lines(fakes)) EXPECT_EQ(line.find("design-"), std::string::npos) << line;
+  EXPECT_EQ(fakes.rte(rte.port()), first) << "the running design is left alone";
+}
+
+TEST(AgilioGeneratedClones, ActionDataAndConstantsAreDestinationsAndBareNamesAreNot) {
+  // The shapes of SDK-generated pif_actions.c: a constant (rinku-shah/turboepc
+  // out/pif_actions.c), action data, and a bare layout name.
+  const auto clones = generated_clones(
+      "        /* clone_ingress_pkt_to_egress(0x000001f4,fl) */\n"
+      "                unsigned int _pif_clone_spec;\n"
+      "                _pif_clone_spec = 0x1f4;\n"
+      "                PIF_HEADER_SET_standard_metadata___clone_spec(stdmd, _pif_clone_spec);\n"
+      "                _pif_clone_spec = _pif_act_data->clone_spec;\n"
+      "    clone_spec = _actdata->spec;\n"
+      "                _pif_clone_spec = scalars_edge_clone_session;\n");
+  ASSERT_EQ(clones.size(), 4u);
+  EXPECT_EQ(clones[0].line, 3u);
+  EXPECT_EQ(clones[0].spec, "0x1f4");
+  EXPECT_TRUE(clones[0].from_action_data_or_constant);
+  EXPECT_TRUE(clones[1].from_action_data_or_constant);
+  EXPECT_TRUE(clones[2].from_action_data_or_constant);
+  EXPECT_EQ(clones[3].spec, "scalars_edge_clone_session");
+  EXPECT_FALSE(clones[3].from_action_data_or_constant);
 }
 
 TEST_F(AgilioDeploy, AMetadataKeyTheBuildDoesNotListFailsTheBuildStepAndLeavesTheCardAlone) {

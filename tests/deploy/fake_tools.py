@@ -13,7 +13,10 @@
 # $FAKE_NFP_META picks how the fake nfp4build spells a user-metadata key meta.f in
 # pif_design.json: unset "scalars.metadata@f" (the SDK reference; smartNIC-upf's build has
 # "scalars.metadata_t@f" for its struct metadata_t), "ingress" "ingress::scalars.metadata@f"
-# (COMSYS fillTrigTables.py), "nomatch" a spelling no key maps to.
+# (COMSYS fillTrigTables.py), "metadata_t" "scalars.metadata_t@f" (smartNIC-upf's build),
+# "nomatch" a spelling no key maps to.
+# $FAKE_NFP_CLONE_SPEC=metadata makes the fake nfp4build's pif_actions.c take every clone's
+# spec from a bare name, as SDK 6.0.1's generator writes one from a metadata field.
 # $FAKE_CLONES=REQUESTED:SEEN:TYPE is pose traffic since the load: the clone diagnostics
 # (clone_requested[0], clone_seen[0] and clone_seen[1] = 0x100 | TYPE) read so.
 #
@@ -124,12 +127,48 @@ def nfp4build():
     design["platform"] = option(ARGS, "-l")
     with open(os.path.join(pif, "pif_design.json"), "w") as f:
         json.dump(design, f, indent=4)
+    with open(os.path.join(pif, "pif_actions.c"), "w") as f:
+        f.write(pif_actions(open(p4).read()))
     with open(nffw, "w") as f:
         f.write("fake nffw built from %s\n" % p4)
     print("nfp4c -o %s/pif_design.json %s" % (pif, p4))
     print("nfirc ... OK")
     print("Linking %s" % nffw)
     print("Done")
+
+
+def pif_actions(text):
+    """The clone primitives of pif_actions.c as SDK 6.0.1's generator writes them
+    (nfp_pif_gen/action_implementations/cloning): the spec from an action parameter as
+    _pif_act_data->NAME, a constant as itself, anything else as a bare layout name (which
+    is no destination). $FAKE_NFP_CLONE_SPEC=metadata writes every spec the last way."""
+    text = re.sub(r"//[^\n]*", "", text)
+    out = ["/* Copyright (C) 2015-2016,  Netronome Systems, Inc.  All rights reserved. */", ""]
+    for m in re.finditer(r"action\s+(\w+)\s*\(([^)]*)\)\s*\{", text):
+        depth, i = 1, m.end()
+        while depth and i < len(text):
+            depth += {"{": 1, "}": -1}.get(text[i], 0)
+            i += 1
+        body = text[m.end():i]
+        params = [p.split()[-1] for p in m.group(2).split(",") if p.strip()]
+        for arg in re.findall(r"clone\s*\(\s*CloneType\.I2E\s*,\s*([^),]+)\)", body):
+            arg = arg.strip()
+            if os.environ.get("FAKE_NFP_CLONE_SPEC") == "metadata" or not (arg in params or re.match(r"^(0x[0-9a-fA-F]+|\d+)$", arg)):
+                spec = arg.replace("meta.", "scalars.").replace(".", "_")
+            elif arg in params:
+                spec = "_pif_act_data->" + arg
+            else:
+                spec = "0x%x" % int(arg, 0)
+            out += ["static int pif_action_exec_ingress__%s(__lmem uint32_t *_pif_parrep, __xread uint32_t *_pif_actdatabuf)" % m.group(1),
+                    "{",
+                    "        /* clone_ingress_pkt_to_egress(%s) */" % arg,
+                    "            if (stdmd->egress_instance < PIF_MAX_NUM_CLONES) {",
+                    "                unsigned int _pif_clone_spec;",
+                    "                _pif_clone_spec = %s;" % spec,
+                    "                PIF_HEADER_SET_standard_metadata___clone_spec(stdmd, _pif_clone_spec);",
+                    "            }",
+                    "}", ""]
+    return "\n".join(out) + "\n"
 
 
 def design_field(expr):
@@ -139,6 +178,8 @@ def design_field(expr):
         mode = os.environ.get("FAKE_NFP_META", "")
         if mode == "ingress":
             return "ingress::scalars.metadata@" + parts[1]
+        if mode == "metadata_t":
+            return "scalars.metadata_t@" + parts[1]
         if mode == "nomatch":
             return "scalars.metadata@" + parts[1] + "_0"
         return "scalars.metadata@" + parts[1]
@@ -292,12 +333,12 @@ def rtecli():
                 match = {k: dict(v, mask="") if isinstance(v, dict) and "mask" not in v else v
                          for k, v in r.get("match", {}).items()}
                 e = {"rule_name": r["name"], "default_rule": False, "match": json.dumps(match),
-                     "actions": json.dumps(data), "priority": r.get("priority", 0)}
+                     "actions": json.dumps(data), "priority": r.get("priority", 0), "timeout_seconds": 0}
                 out.append(e)
             if t.get("default_rule"):
                 d = t["default_rule"]
                 out.append({"rule_name": "application_default", "default_rule": True, "match": "{ }",
-                            "actions": json.dumps(d.get("action", {})), "priority": 0})
+                            "actions": json.dumps(d.get("action", {})), "priority": 0, "timeout_seconds": 0})
             print(json.dumps(out))
             return
         # tables -t T add|edit|delete -r RULE [-m MATCH] [-a ACTION] [-p PRIO]
@@ -345,9 +386,13 @@ def rtecli():
             sys.exit(1)
         values = st["registers"][name]
         if rest and rest[0] == "get":
-            # As the real one: -c defaults to -1, "all" from -i to the register's end.
+            # As the real one: -c defaults to -1, the register's whole size (RTEInterface.py
+            # ResolveToRegisterArrayArg: count = reg.count), counted from -i.
             i, n = int(option(rest, "-i") or 0), int(option(rest, "-c") or -1)
-            n = len(values) - i if n < 0 else n
+            n = len(values) if n < 0 else n
+            if i + n > len(values):
+                sys.stderr.write("error: ARGINVALID: Error in register_retrieve\n")
+                sys.exit(1)
             # $FAKE_TRAFFIC: packets flowed since the load and the data plane wrote the register.
             bump = (1 if corrupt() else 0) + (5 if os.environ.get("FAKE_TRAFFIC") else 0)
             print(json.dumps(["0x%08x" % (values[k] + bump) for k in range(i, min(i + n, len(values)))]))

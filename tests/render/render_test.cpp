@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <regex>
 #include <set>
 
 #include <nlohmann/json.hpp>
@@ -209,18 +210,45 @@ TEST(Render, ConfigsCarryTheBindings) {
   EXPECT_EQ(tremor["action"]["type"], "ingress::bind_tremor");
   EXPECT_EQ(tremor["action"]["data"]["threshold"]["value"], "50");
   EXPECT_EQ(rte["tables"]["ingress::route"]["rules"][0]["action"]["data"]["port"]["value"], "p1");
-  // The NFP clones to a port named in the pose binding, not to a session or multicast group.
+  // The NFP clones to the port in a clone_spec with bit 31 set, not to a session or a
+  // multicast group; the spec is action data of clone_table, a rule per pose binding keyed by
+  // it (SDK 6.0.1's generator takes no metadata field for it: docs/agilio-sdk.md row 1).
   EXPECT_FALSE(rte.contains("multicast"));
   bool pose_binding_seen = false;
   for (const auto& table : {"ingress::task_binding", "ingress::task_binding_port"})
     for (const auto& rule : rte["tables"][table]["rules"])
       if (rule["action"]["type"] == "ingress::bind_pose") {
-        EXPECT_EQ(rule["action"]["data"]["clone_port"]["value"], "p1") << rule.dump();
-        EXPECT_FALSE(rule["action"]["data"].contains("clone_session")) << rule.dump();
+        EXPECT_EQ(rule["action"]["data"].size(), 3u) << rule.dump();  // binding and the two thresholds
+        EXPECT_EQ(rule["action"]["data"]["binding"]["value"], "1") << rule.dump();
         pose_binding_seen = true;
       }
   EXPECT_TRUE(pose_binding_seen);
+  const auto& clones = rte["tables"]["ingress::clone_table"]["rules"];
+  ASSERT_EQ(clones.size(), 1u) << rte["tables"].dump();
+  EXPECT_EQ(clones[0]["match"]["scalars.metadata@pose_binding"]["value"], "1");
+  EXPECT_EQ(clones[0]["action"]["type"], "ingress::clone_to_robot");
+  EXPECT_EQ(clones[0]["action"]["data"]["clone_spec"]["value"], std::to_string(0x80000000u | 1u));  // port 1
   EXPECT_TRUE(rte["tables"].contains("ingress::pose_correction_table"));
+  const std::string p4 = slurp(ws / "agilio" / "main.p4");
+  EXPECT_NE(p4.find("action clone_to_robot(bit<32> clone_spec) {"), std::string::npos);
+  EXPECT_NE(p4.find("clone(CloneType.I2E, clone_spec);"), std::string::npos);
+  EXPECT_EQ(p4.find("clone(CloneType.I2E, meta."), std::string::npos) << "no clone spec from metadata";
+}
+
+// SDK 6.0.1's generator parses update_checksum's condition only as valid(h) or (h.f) == (v):
+// the rewrite flag is a struct field compared with a constant, on both P4 targets.
+TEST(Render, TheChecksumConditionHasAShapeTheNfpGeneratorParses) {
+  Workspace ws(fixture());
+  for (const char* target : {"agilio", "bmv2"}) {
+    ASSERT_EQ(ws.render(target, target).exit_code, 0);
+    const std::string p4 = slurp(ws / target / "main.p4");
+    const auto at = p4.find("update_checksum(");
+    ASSERT_NE(at, std::string::npos) << target;
+    const std::string condition = p4.substr(at + 16, p4.find(',', at) - at - 16);
+    static const std::regex shape(R"(^\s*(\w+(\.\w+)*\.isValid\(\)|\(?\w+(\.\w+)+\)?\s*==\s*\(?\d+\)?)\s*$)");
+    EXPECT_TRUE(std::regex_match(condition, shape)) << target << ": " << condition;
+    EXPECT_EQ(condition.find("meta.edge.rewritten"), condition.find_first_not_of(" \n")) << condition;
+  }
 }
 
 TEST(Render, UserConfigIsWhatDeployReadsBack) {
@@ -229,8 +257,8 @@ TEST(Render, UserConfigIsWhatDeployReadsBack) {
   const RteConfig config = load_rte_config(ws / "out" / "user_config.json");
   std::set<std::string> tables;
   for (const auto& t : config.tables) tables.insert(t.name);
-  EXPECT_EQ(tables, (std::set<std::string>{"ingress::pose_correction_table", "ingress::route", "ingress::task_binding",
-                                           "ingress::task_binding_port"}));
+  EXPECT_EQ(tables, (std::set<std::string>{"ingress::clone_table", "ingress::pose_correction_table", "ingress::route",
+                                           "ingress::task_binding", "ingress::task_binding_port"}));
   EXPECT_EQ(config.registers.size(), 8u);  // 6 tremor registers + the two halves of the Agilio clock
 }
 

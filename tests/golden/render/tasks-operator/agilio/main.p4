@@ -37,8 +37,6 @@ const bit<32> TASK_BINDINGS = 2;
 // instance_type of an ingress-to-egress clone on the NFP (SDK pif_pkt_duplication.h:
 // PIF_PKT_INSTANCE_TYPE_I2E_CLONE = 8; the field is 4 bits wide there).
 const bit<32> INSTANCE_TYPE_INGRESS_CLONE = 8;
-// clone_spec bit 31: the clone goes to the port in the low bits (SDK-generated pif_pkt_clone.c).
-const bit<32> NFP_CLONE_TO_PORT = 0x80000000;
 typedef bit<16> port_t;  // Netronome: egress_spec is bit<16>
 
 // Carrier protocols around coordinate_metadata: Ethernet, one optional 802.1Q tag (TSN
@@ -176,7 +174,7 @@ struct edge_meta_t {
     // pose_correction parameters (bind_pose), scan result and table data.
     bit<16> fsr_threshold;  // a cell is active when its reading is > this
     bit<16> grip_ok_threshold;  // grip_ok needs both end cells > this
-    bit<32> clone_session;  // clone_spec for the robot: NFP_CLONE_TO_PORT | port
+    bit<1>  clone_wanted;   // pose_correct ran: clone_table clones to the binding's robot
     bit<16> scan_se;        // plugin.c: first active cell (N-1 when none)
     bit<16> scan_es;        // plugin.c: last active cell (0 when none)
     bit<16> active;         // number of active cells
@@ -197,6 +195,7 @@ struct metadata {
     bit<16> se;             // first active FSR cell
     bit<16> es;             // last active FSR cell
     bit<1>  all_active;     // every cell active
+    bit<16> pose_binding;   // the pose binding, clone_table's key
     edge_meta_t edge;
     intrinsic_metadata_t intrinsic_metadata;
 }
@@ -327,14 +326,12 @@ control ingress(inout headers_t hdr, inout metadata meta,
         meta.edge.force_buttons = force_buttons;
         meta.edge.heartbeat = heartbeat;
     }
-    action bind_pose(bit<16> binding, bit<16> fsr_threshold, bit<16> grip_ok_threshold, port_t clone_port) {
+    action bind_pose(bit<16> binding, bit<16> fsr_threshold, bit<16> grip_ok_threshold) {
+        meta.pose_binding = binding;
         meta.edge.binding = binding;
         meta.edge.task_kind = TASK_POSE_CORRECTION;
         meta.edge.fsr_threshold = fsr_threshold;
         meta.edge.grip_ok_threshold = grip_ok_threshold;
-        // The NFP sends a clone to the port in clone_spec when bit 31 is set (SDK-generated
-        // pif_pkt_clone.c); there is no clone session.
-        meta.edge.clone_session = NFP_CLONE_TO_PORT | (bit<32>)clone_port;
         meta.edge.forward = 1;
     }
     // Unknown TID (model: TaskConfig::unknown_tid): forwarded as a forward task, or dropped.
@@ -377,13 +374,7 @@ control ingress(inout headers_t hdr, inout metadata meta,
         meta.edge.pose_qy = qy;
         meta.edge.pose_qz = qz;
         meta.edge.pose_qw = qw;
-        // The NFP snapshots the packet and its metadata when clone() runs, so everything the
-        // clone's egress reads (meta.edge, set above and at ingress) must be set by now; no
-        // field list, whose fields the NFP would copy from the original after its egress.
-        bit<32> clones;
-        clone_requested.read(clones, 0);
-        clone_requested.write(0, clones + 1);
-        clone(CloneType.I2E, meta.edge.clone_session);
+        meta.edge.clone_wanted = 1;  // clone_table makes the clone, after this action
     }
     action pose_grip_ok() {
         meta.edge.grip_ok_hit = 1;  // the status is set after the lookup (trust_grip_ok)
@@ -403,6 +394,26 @@ control ingress(inout headers_t hdr, inout metadata meta,
         default_action = pose_none();
         size = 225;
     }
+    // The clone to the robot, with its destination as action data: the SDK's code generator
+    // writes clone_spec from an action parameter or a constant only (a metadata field it
+    // would spell as a bare layout name), so each pose binding has a rule here whose
+    // clone_spec is 0x80000000 | its robot port (bit 31: to that port, no session). The NFP
+    // snapshots the packet and its metadata when clone() runs, so everything the clone's
+    // egress reads (meta.edge, set by pose_correct and at ingress) is set by then; no field
+    // list, whose fields the NFP would copy from the original after its egress.
+    action clone_to_robot(bit<32> clone_spec) {
+        bit<32> clones;
+        clone_requested.read(clones, 0);
+        clone_requested.write(0, clones + 1);
+        clone(CloneType.I2E, clone_spec);
+    }
+    table clone_table {
+        key = { meta.pose_binding : exact; }
+        actions = { clone_to_robot; @defaultonly NoAction; }
+        default_action = NoAction();
+        size = 2;
+    }
+
     // Extern calls wrapped in actions, the form the NFP compiler expects.
     action run_edge_sensors() {
         edge_sensors();
@@ -412,6 +423,7 @@ control ingress(inout headers_t hdr, inout metadata meta,
     }
     apply {
         meta.edge.forward = 0;
+        meta.edge.clone_wanted = 0;
         meta.edge.tel_flags = 0;
         meta.edge.task_kind = TASK_FORWARD;
         route.apply();
@@ -502,6 +514,9 @@ control ingress(inout headers_t hdr, inout metadata meta,
                 meta.edge.grip_ok_hit = 0;
                 if (meta.edge.active >= 2) {
                     pose_correction_table.apply();
+                }
+                if (meta.edge.clone_wanted == 1) {
+                    clone_table.apply();
                 }
                 if (meta.edge.grip_ok_hit == 1 && meta.edge.ends_pressed == 1) {
                     hdr.coordinate_metadata.tid = (hdr.coordinate_metadata.tid & TASK_ID_MASK) | GRIP_STATUS_GRIP_OK;
