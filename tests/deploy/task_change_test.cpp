@@ -281,6 +281,37 @@ TEST(AgilioTaskPose, ReplacingThePoseTableEditsExactlyTheChangedRules) {
   EXPECT_EQ(rules_by_name(fakes.rte(rte.port())["tables"][table]["rules"]), new_rules);
 }
 
+// The clone's destination is action data of clone_table (docs/agilio-sdk.md row 1): moving
+// the robot to another port is one rule edit there, with the new clone_spec, and no rebuild.
+TEST(AgilioTaskPose, MovingTheRobotToAnotherPortEditsItsCloneRule) {
+  FakeToolchain fakes;
+  LoopbackListener rte;
+  ScratchDir work;
+  auto tasks = nlohmann::json::parse(slurp(source_path("examples/tasks-robot.json")));
+  tasks["bindings"][0]["table"] = source_path("examples/fsr-5x3.table.json").string();
+  write_text(work / "tasks.json", tasks.dump(2));
+  ASSERT_EQ(run_edgep4({"render", "--tasks", (work / "tasks.json").string(), "--target", "agilio", "--out",
+                        (work / "rendered").string()}).exit_code, 0);
+  const std::vector<std::string> where = {"--rte", rte.endpoint(), "--state-dir", fakes.deploy_state().string(), "--sdk",
+                                          fakes.sdk().string()};
+  std::vector<std::string> deploy = {"deploy", "--target", "agilio", "--dir", (work / "rendered").string()};
+  deploy.insert(deploy.end(), where.begin(), where.end());
+  ASSERT_EQ(fakes.run(deploy).exit_code, 0);
+  const auto clone_rule = [&] { return fakes.rte(rte.port())["tables"]["ingress::clone_table"]["rules"][0]["action"]; };
+  EXPECT_EQ(clone_rule()["data"]["clone_spec"]["value"], std::to_string(0x80000000u | 1u));
+
+  tasks["ports"]["robot"] = 2;  // the robot's commands and corrections now leave on port 2
+  write_text(work / "moved.json", tasks.dump(2));
+  fakes.clear_log();
+  std::vector<std::string> task = {"task", "--target", "agilio", "--tasks", (work / "moved.json").string()};
+  task.insert(task.end(), where.begin(), where.end());
+  const auto r = fakes.run(task);
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_EQ(clone_rule()["data"]["clone_spec"]["value"], std::to_string(0x80000000u | 2u));
+  EXPECT_NE(r.out.find("ingress::clone_table"), std::string::npos) << r.out;
+  for (const auto& c : fakes.calls()) EXPECT_NE(c.tool, "nfp4build") << "a rule change, not a rebuild";
+}
+
 class Bmv2Task : public ::testing::Test {
  protected:
   FakeToolchain fakes;
